@@ -1,0 +1,1 @@
+"""tsjax: a differentiable simulator of the petrographic polarising microscope."""

@@ -1,0 +1,85 @@
+"""Refractive-index formulas n(λ), as small pytrees.
+
+Each formula is an `equinox.Module` holding its coefficients as arrays, so that an index
+is differentiable with respect to them; `__call__` takes the vacuum wavelength in nm (any
+shape) and returns the index with the same shape. The coefficients of real minerals live
+in `tsjax.data.minerals`, each with its source and valid range.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+from jaxtyping import Array, ArrayLike, Float
+
+__all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy"]
+
+
+def _asarray(x) -> Array:
+    return jnp.asarray(x, dtype=jnp.result_type(float))
+
+
+def _um2(wavelength_nm) -> Array:
+    lam = jnp.asarray(wavelength_nm) * 1e-3
+    return lam * lam
+
+
+class Dispersion(eqx.Module):
+    """Abstract refractive-index formula: `n = formula(wavelength_nm)`."""
+
+    def __call__(self, wavelength_nm: ArrayLike) -> Float[Array, "..."]:
+        raise NotImplementedError
+
+
+class Constant(Dispersion):
+    """A wavelength-independent index."""
+
+    value: Float[Array, ""] = eqx.field(converter=_asarray)
+
+    def __call__(self, wavelength_nm):
+        return jnp.broadcast_to(self.value, jnp.shape(wavelength_nm)).astype(
+            jnp.result_type(self.value, jnp.asarray(wavelength_nm))
+        )
+
+
+class Sellmeier(Dispersion):
+    """`n² = a + Σ_i b_i λ² / (λ² − c_i)`, λ in µm, c_i in µm².
+
+    Ghosh (1999) writes `n² − 1 = A + …`, so its `a` here is `1 + A`; Malitson & Dodge
+    (1972) have `a = 1`.
+    """
+
+    a: Float[Array, ""] = eqx.field(converter=_asarray)
+    b: Float[Array, " terms"] = eqx.field(converter=_asarray)
+    c: Float[Array, " terms"] = eqx.field(converter=_asarray)
+
+    def __call__(self, wavelength_nm):
+        lam2 = _um2(wavelength_nm)[..., None]
+        n2 = self.a + jnp.sum(self.b * lam2 / (lam2 - self.c), axis=-1)
+        return jnp.sqrt(n2)
+
+
+class InversePole(Dispersion):
+    """`n² = a + Σ_i b_i / (λ² − c_i)`, λ in µm (the form of DeVore 1951 for rutile)."""
+
+    a: Float[Array, ""] = eqx.field(converter=_asarray)
+    b: Float[Array, " terms"] = eqx.field(converter=_asarray)
+    c: Float[Array, " terms"] = eqx.field(converter=_asarray)
+
+    def __call__(self, wavelength_nm):
+        lam2 = _um2(wavelength_nm)[..., None]
+        n2 = self.a + jnp.sum(self.b / (lam2 - self.c), axis=-1)
+        return jnp.sqrt(n2)
+
+
+class Cauchy(Dispersion):
+    """`n = Σ_k A_k / λ^(2k)`, λ in µm: `coefficients = (A_0, A_1, …)`."""
+
+    coefficients: Float[Array, " terms"] = eqx.field(converter=_asarray)
+
+    def __call__(self, wavelength_nm):
+        inv = 1.0 / _um2(wavelength_nm)
+        n = jnp.zeros_like(inv)
+        for a in self.coefficients[::-1]:
+            n = n * inv + a
+        return n

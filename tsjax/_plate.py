@@ -1,0 +1,221 @@
+"""A uniaxial plate between two isotropic media: its plane-wave Jones matrix, split into
+the o and e paths, and the public plane-wave transmittance."""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._interface import ModeSet, transmission
+from ._jones import Paths, coherent_intensity, pupil_to_ps
+from ._material import UniaxialMaterial
+from ._uniaxial import (
+    isotropic_kz,
+    isotropic_modes,
+    optic_axis,
+    transverse_basis,
+    uniaxial_kz,
+    uniaxial_modes,
+)
+
+__all__ = ["Plate", "slab_paths", "jones_matrix", "plane_wave_transmittance", "MODELS"]
+
+MODELS = ("fresnel", "projection")
+
+
+def _asarray(x):
+    return jnp.asarray(x, dtype=jnp.result_type(float))
+
+
+def check_finite(name: str, value, minimum: float | None = None) -> None:
+    """Raise ValueError naming ``name`` if a concrete value is NaN/inf or below minimum.
+
+    Traced values (inside jit or grad) cannot be inspected and are let through.
+    """
+    if isinstance(value, jax.core.Tracer):
+        return
+    v = np.asarray(value)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, got {v}")
+    if minimum is not None and np.any(v < minimum):
+        raise ValueError(f"{name} must be >= {minimum}, got {v}")
+
+
+def check_model(model: str) -> None:
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+
+
+class Plate(eqx.Module):
+    """A plane-parallel section of a uniaxial crystal, faces at z = 0 and z = d.
+
+    Arguments:
+        material: a `UniaxialMaterial` (e.g. ``tsjax.mineral("quartz")``).
+        thickness_um: d in µm (>= 0).
+        tilt_deg: angle t of the optic axis from the plate normal, degrees.
+        azimuth_deg: azimuth a of the optic axis from +x towards +y, degrees.
+
+    The optic axis is ``c = (sin t cos a, sin t sin a, cos t)``.
+    """
+
+    material: UniaxialMaterial
+    thickness_um: jax.Array = eqx.field(converter=_asarray)
+    tilt_deg: jax.Array = eqx.field(converter=_asarray, default=0.0)
+    azimuth_deg: jax.Array = eqx.field(converter=_asarray, default=0.0)
+
+    def __check_init__(self):
+        if not isinstance(self.material, UniaxialMaterial):
+            raise ValueError(
+                f"material must be a UniaxialMaterial, got {type(self.material).__name__}"
+            )
+        check_finite("thickness_um", self.thickness_um, minimum=0.0)
+        check_finite("tilt_deg", self.tilt_deg)
+        check_finite("azimuth_deg", self.azimuth_deg)
+
+    def axis(self, stage_deg=0.0):
+        """The optic axis, (..., 3), with the stage turned by ``stage_deg``."""
+        return optic_axis(jnp.deg2rad(self.tilt_deg), jnp.deg2rad(self.azimuth_deg + stage_deg))
+
+
+def _isotropic_modeset(n, kx, ky):
+    kz = isotropic_kz(n, kx, ky)
+    return ModeSet(*isotropic_modes(n, kx, ky, kz), *isotropic_modes(n, kx, ky, -kz)), kz
+
+
+def slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model):
+    """Split the slab's Jones matrix as ``J = J_o e^{iφ_o} + J_e e^{iφ_e}``.
+
+    Returns ``(j_o, j_e, kz_o, dkz)``: real (..., 2, 2) matrices from the (p, s) amplitudes
+    in ``n_in`` to those in ``n_out`` (scaled by sqrt(kz_out/kz_in), so that |J e|² is the
+    power transmittance), and the o-wave kz and ``kz_e − kz_o``.
+    """
+    kz_o, dkz, kz_e_back = uniaxial_kz(n_o, n_e, axis, kx, ky)
+    kz_e = kz_o + dkz
+    e_fwd, h_fwd = uniaxial_modes(n_o, axis, kx, ky, kz_o, kz_e)
+    if model == "fresnel":
+        crystal = ModeSet(e_fwd, h_fwd, *uniaxial_modes(n_o, axis, kx, ky, -kz_o, kz_e_back))
+        side_in, kz_in = _isotropic_modeset(n_in, kx, ky)
+        side_out, kz_out = _isotropic_modeset(n_out, kx, ky)
+        y = transmission(side_in, crystal)  # (o, e) <- (p, s)_in
+        x = jnp.sqrt(kz_out / kz_in)[..., None, None] * transmission(crystal, side_out)
+        j_o = x[..., :, 0:1] * y[..., 0:1, :]
+        j_e = x[..., :, 1:2] * y[..., 1:2, :]
+    else:
+        # Lossless projection onto the o and e vibration directions in the transverse
+        # plane of the o wave: a unitary Jones matrix.
+        cb, sb, kt = transverse_basis(kx, ky)
+        p_o = jnp.stack([kz_o * cb, kz_o * sb, -kt], axis=-1) / n_o[..., None]
+        e_o = e_fwd[..., 0]
+        up = jnp.sum(e_o * p_o, axis=-1)
+        us = e_o[..., 0] * -sb + e_o[..., 1] * cb
+        norm = jnp.sqrt(up * up + us * us)
+        u = jnp.stack([up, us], axis=-1) / norm[..., None]
+        v = jnp.stack([-u[..., 1], u[..., 0]], axis=-1)
+        j_o = u[..., :, None] * u[..., None, :]
+        j_e = v[..., :, None] * v[..., None, :]
+    return j_o, j_e, kz_o, dkz
+
+
+def slab_paths(n_o, n_e, axis, thickness_um, wavelength_nm, kx, ky, polarizer_rad,
+               analyzer_rad, n_in, n_out, model) -> Paths:
+    """The o and e descendants of a plane wave through the slab, after the analyser.
+
+    All arguments broadcast together (``axis`` with a trailing 3). Angles in radians,
+    thickness in µm, wavelength in nm; ``(kx, ky)`` the reduced transverse wave vector.
+    """
+    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
+    cb, sb, _ = transverse_basis(kx, ky)
+    e_in = pupil_to_ps(polarizer_rad, cb, sb)
+    a_out = pupil_to_ps(analyzer_rad, cb, sb)
+    amp_o = jnp.einsum("...i,...ij,...j->...", a_out, j_o, e_in)
+    amp_e = jnp.einsum("...i,...ij,...j->...", a_out, j_e, e_in)
+    cycles_per_unit_kz = thickness_um * 1e3 / wavelength_nm
+    return Paths(
+        amplitude=jnp.stack([amp_o, amp_e], axis=-1),
+        phase=jnp.stack([jnp.zeros_like(dkz), dkz * cycles_per_unit_kz], axis=-1),
+        reference_phase=kz_o * cycles_per_unit_kz,
+    )
+
+
+def _validate_wave(wavelength_nm, kx, ky, n_in, n_out):
+    check_finite("wavelength_nm", wavelength_nm, minimum=1e-9)
+    check_finite("kx", kx)
+    check_finite("ky", ky)
+    check_finite("n_in", n_in, minimum=1.0)
+    check_finite("n_out", n_out, minimum=1.0)
+
+
+def _broadcast_plane_wave(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in,
+                          n_out):
+    args = jnp.broadcast_arrays(
+        *(
+            _asarray(v)
+            for v in (
+                wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out,
+                plate.thickness_um, plate.tilt_deg, plate.azimuth_deg,
+            )
+        )
+    )
+    lam, kx, ky, pol, ana, n_in, n_out, d, tilt, azim = args
+    axis = optic_axis(jnp.deg2rad(tilt), jnp.deg2rad(azim))
+    n_o = plate.material.n_o(lam)
+    n_e = plate.material.n_e(lam)
+    return lam, kx, ky, jnp.deg2rad(pol), jnp.deg2rad(ana), n_in, n_out, d, axis, n_o, n_e
+
+
+def _evanescent_guard(value, kx, ky, n_in, n_out, n_o, n_e):
+    k2 = kx * kx + ky * ky
+    nmin = jnp.minimum(jnp.minimum(n_in, n_out), jnp.minimum(n_o, n_e))
+    return eqx.error_if(
+        value, k2 >= nmin * nmin, "kx, ky: kx² + ky² must be below n² of every medium"
+    )
+
+
+def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.0,
+                 model="fresnel"):
+    """Complex Jones matrix (..., 2, 2) of the plate for one plane wave, from (p, s) in
+    ``n_in`` to (p, s) in ``n_out``, scaled so that ``|J e|²`` is the power
+    transmittance of the unit-power input ``e``. Wavelength in nm; phase from z = 0."""
+    check_model(model)
+    _validate_wave(wavelength_nm, kx, ky, n_in, n_out)
+    lam, kx, ky, _, _, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
+        plate, wavelength_nm, kx, ky, 0.0, 0.0, n_in, n_out
+    )
+    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
+    w = 2 * jnp.pi * d * 1e3 / lam
+    ph_o = jnp.exp(1j * w * kz_o)[..., None, None]
+    ph_e = jnp.exp(1j * w * (kz_o + dkz))[..., None, None]
+    j = j_o * ph_o + j_e * ph_e
+    return _evanescent_guard(j, kx[..., None, None], ky[..., None, None],
+                             n_in[..., None, None], n_out[..., None, None],
+                             n_o[..., None, None], n_e[..., None, None])
+
+
+def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polarizer_deg=0.0,
+                             analyzer_deg=90.0, n_in=1.0, n_out=1.0, model="fresnel"):
+    """Power transmittance of one plane wave through polariser, plate and analyser.
+
+    Arguments (all broadcast together):
+        plate: the `Plate`.
+        wavelength_nm: vacuum wavelength in nm.
+        kx, ky: reduced transverse wave vector ``n sinθ (cos β, sin β)``.
+        polarizer_deg, analyzer_deg: transmission axes in degrees from +x towards +y
+            (in the pupil, mapped to (p, s) by an ideal aplanatic condenser/objective).
+        n_in, n_out: indices of the media before and after the plate.
+        model: ``"fresnel"`` (exact anisotropic Fresnel transmission at both faces, one
+            pass) or ``"projection"`` (no interface losses).
+
+    Returns:
+        Transmittance (power out / power in along z, relative to the light leaving the
+        ideal polariser). Parallel polars with no plate and no losses give 1.
+    """
+    check_model(model)
+    _validate_wave(wavelength_nm, kx, ky, n_in, n_out)
+    lam, kx, ky, pol, ana, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
+        plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out
+    )
+    paths = slab_paths(n_o, n_e, axis, d, lam, kx, ky, pol, ana, n_in, n_out, model)
+    t = coherent_intensity(paths, cos=lambda c: jnp.cos(2 * jnp.pi * c))
+    return _evanescent_guard(t, kx, ky, n_in, n_out, n_o, n_e)
