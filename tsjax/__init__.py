@@ -1,1 +1,60 @@
-"""tsjax: a differentiable simulator of the petrographic polarising microscope."""
+"""tsjax: a differentiable simulator of the petrographic polarising microscope, in JAX.
+
+Units at the public surface: wavelengths in nm, thicknesses in µm, angles in degrees.
+"""
+
+from . import data
+from ._colour import (
+    SPECTRAL_RANGE_NM,
+    spectrum_to_xyz,
+    srgb_encode,
+    white_xyz,
+    xyz_to_lab,
+    xyz_to_linear_srgb,
+    xyz_to_srgb,
+)
+from ._dispersion import Cauchy, Constant, Dispersion, InversePole, Sellmeier
+from ._interference_map import IntensityMap, InterferenceMap, PaperMap
+from ._jones import Paths, apply_modifier, coherency_matrix, linear_polarizer
+from ._material import IsotropicMaterial, UniaxialMaterial
+from ._microscope import Microscope
+from ._minerals import mineral, minerals
+from ._plate import Plate, jones_matrix, plane_wave_transmittance
+from ._render import Image, render
+from ._sampler import MonteCarlo, Quadrature, Sampler
+
+__all__ = [
+    "data",
+    "SPECTRAL_RANGE_NM",
+    "spectrum_to_xyz",
+    "srgb_encode",
+    "white_xyz",
+    "xyz_to_lab",
+    "xyz_to_linear_srgb",
+    "xyz_to_srgb",
+    "Cauchy",
+    "Constant",
+    "Dispersion",
+    "InversePole",
+    "Sellmeier",
+    "IntensityMap",
+    "InterferenceMap",
+    "PaperMap",
+    "Paths",
+    "apply_modifier",
+    "coherency_matrix",
+    "linear_polarizer",
+    "IsotropicMaterial",
+    "UniaxialMaterial",
+    "Microscope",
+    "mineral",
+    "minerals",
+    "Plate",
+    "jones_matrix",
+    "plane_wave_transmittance",
+    "Image",
+    "render",
+    "MonteCarlo",
+    "Quadrature",
+    "Sampler",
+]

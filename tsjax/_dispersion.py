@@ -54,8 +54,10 @@ class Sellmeier(Dispersion):
     c: Float[Array, " terms"] = eqx.field(converter=_asarray)
 
     def __call__(self, wavelength_nm):
-        lam2 = _um2(wavelength_nm)[..., None]
-        n2 = self.a + jnp.sum(self.b * lam2 / (lam2 - self.c), axis=-1)
+        lam2 = _um2(wavelength_nm)
+        n2 = self.a
+        for i in range(self.b.shape[0]):  # written out: a tiny reduction would not fuse
+            n2 = n2 + self.b[i] * lam2 / (lam2 - self.c[i])
         return jnp.sqrt(n2)
 
 
@@ -67,8 +69,10 @@ class InversePole(Dispersion):
     c: Float[Array, " terms"] = eqx.field(converter=_asarray)
 
     def __call__(self, wavelength_nm):
-        lam2 = _um2(wavelength_nm)[..., None]
-        n2 = self.a + jnp.sum(self.b / (lam2 - self.c), axis=-1)
+        lam2 = _um2(wavelength_nm)
+        n2 = self.a
+        for i in range(self.b.shape[0]):
+            n2 = n2 + self.b[i] / (lam2 - self.c[i])
         return jnp.sqrt(n2)
 
 
@@ -80,6 +84,6 @@ class Cauchy(Dispersion):
     def __call__(self, wavelength_nm):
         inv = 1.0 / _um2(wavelength_nm)
         n = jnp.zeros_like(inv)
-        for a in self.coefficients[::-1]:
-            n = n * inv + a
+        for i in range(self.coefficients.shape[0] - 1, -1, -1):
+            n = n * inv + self.coefficients[i]
         return n

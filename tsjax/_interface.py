@@ -35,8 +35,14 @@ class ModeSet(NamedTuple):
 
 
 def matmul2(a, b):
-    """Batched 2 × 2 (or 2 × k) matrix product, written out (no rank promotion)."""
-    return jnp.einsum("...ij,...jk->...ik", a, b)
+    """Batched 2 × 2 matrix product, written out elementwise (XLA fuses it; a batched
+    dot of 2 × 2 matrices would not be)."""
+    rows = [
+        jnp.stack([a[..., i, 0] * b[..., 0, k] + a[..., i, 1] * b[..., 1, k] for k in range(2)],
+                  axis=-1)
+        for i in range(2)
+    ]
+    return jnp.stack(rows, axis=-2)
 
 
 def inv2(m):

@@ -59,7 +59,7 @@ def cos2pi(cycles):
     XLA's ``cos`` costs several ns an element on CPU for the large arguments that phases
     are (tens to thousands of radians); this costs a few fused multiply-adds.
     """
-    r = cycles - jnp.round(cycles)  # [-1/2, 1/2]
+    r = cycles - jnp.floor(cycles + 0.5)  # [-1/2, 1/2]
     a = jnp.abs(r)
     flip = a > 0.25
     x = jnp.where(flip, 0.5 - a, a)  # [0, 1/4]
@@ -74,7 +74,10 @@ def coherent_intensity(paths: Paths, cos=cos2pi):
     """``|Σ_m a_m exp(2πi φ_m)|² = Σ_m Σ_k a_m a_k cos 2π(φ_m − φ_k)`` (formula 5)."""
     a, phi = paths.amplitude, paths.phase
     m = a.shape[-1]
-    total = jnp.sum(a * a, axis=-1)
+    # written out: XLA on CPU does not fuse a reduction over a tiny trailing axis
+    total = a[..., 0] * a[..., 0]
+    for i in range(1, m):
+        total = total + a[..., i] * a[..., i]
     for i in range(m):
         for j in range(i + 1, m):
             total = total + 2 * a[..., i] * a[..., j] * cos(phi[..., j] - phi[..., i])

@@ -108,7 +108,7 @@ def slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model):
         cb, sb, kt = transverse_basis(kx, ky)
         p_o = jnp.stack([kz_o * cb, kz_o * sb, -kt], axis=-1) / n_o[..., None]
         e_o = e_fwd[..., 0]
-        up = jnp.sum(e_o * p_o, axis=-1)
+        up = e_o[..., 0] * p_o[..., 0] + e_o[..., 1] * p_o[..., 1] + e_o[..., 2] * p_o[..., 2]
         us = e_o[..., 0] * -sb + e_o[..., 1] * cb
         norm = jnp.sqrt(up * up + us * us)
         u = jnp.stack([up, us], axis=-1) / norm[..., None]
@@ -118,6 +118,73 @@ def slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model):
     return j_o, j_e, kz_o, dkz
 
 
+def slab_amplitudes(n_o, n_e, axis, kx, ky, polarizer_rad, analyzer_rad, n_in, n_out, model):
+    """Signed amplitudes after the analyser of the o and e paths through the slab, and the
+    wave's ``kz_o`` and ``kz_e − kz_o``: ``(amp (..., 2), kz_o, dkz)``. Independent of the
+    thickness; the phases follow as ``k0 kz d``."""
+    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
+    cb, sb, _ = transverse_basis(kx, ky)
+    e_in = pupil_to_ps(polarizer_rad, cb, sb)
+    a_out = pupil_to_ps(analyzer_rad, cb, sb)
+
+    def project(j):
+        return sum(a_out[..., i] * j[..., i, k] * e_in[..., k] for i in range(2) for k in range(2))
+
+    return jnp.stack([project(j_o), project(j_e)], axis=-1), kz_o, dkz
+
+
+def normal_incidence_projections(axis, polarizer_rad, analyzer_rad):
+    """``(P_o, P_e)`` with ``P_m = (a · v_m)(v_m · e)``: the projections of the polariser
+    ``e`` and the analyser ``a`` on the o and e vibration directions at normal incidence
+    (e along the optic axis' projection on the section, o perpendicular to it; x and y
+    when the axis is along the normal)."""
+    cx, cy = axis[..., 0], axis[..., 1]
+    ct2 = cx * cx + cy * cy
+    ok = ct2 > 0
+    inv = 1 / jnp.sqrt(jnp.where(ok, ct2, 1))
+    ex, ey = jnp.where(ok, cx * inv, 1), jnp.where(ok, cy * inv, 0)
+    cp, sp = jnp.cos(polarizer_rad), jnp.sin(polarizer_rad)
+    ca, sa = jnp.cos(analyzer_rad), jnp.sin(analyzer_rad)
+    p_e = (ca * ex + sa * ey) * (cp * ex + sp * ey)
+    p_o = (sa * ex - ca * ey) * (sp * ex - cp * ey)
+    return p_o, p_e
+
+
+def normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model):
+    """`slab_amplitudes` at ``kx = ky = 0``, in closed form.
+
+    At normal incidence the tangential fields of the o and e modes are orthogonal and
+    the boundary problem decouples: each mode crosses the faces like a scalar wave with
+    admittance ``Y_o = n_o`` and ``Y_e = kz_e`` (the e field's normal component carries
+    no tangential H), so ``t = 2 n_in / (n_in + Y) · 2 Y / (Y + n_out)``. The tests check
+    this against the general 2 × 2 solution.
+    """
+    cz = axis[..., 2]
+    ct2 = axis[..., 0] * axis[..., 0] + axis[..., 1] * axis[..., 1]
+    delta = (n_e - n_o) * (n_e + n_o)
+    a = n_o * n_o + delta * cz * cz
+    dkz = delta * n_o * ct2 / (n_e * jnp.sqrt(a) + a)
+    if model == "fresnel":
+        kz_e = n_o + dkz
+        scale = 4 * jnp.sqrt(n_in * n_out)
+        f_o = scale * n_o / ((n_in + n_o) * (n_o + n_out))
+        f_e = scale * kz_e / ((n_in + kz_e) * (kz_e + n_out))
+        amp = jnp.stack([p_o * f_o, p_e * f_e], axis=-1)
+    else:
+        amp = jnp.stack([p_o + 0 * dkz, p_e + 0 * dkz], axis=-1)
+    return amp, n_o, dkz
+
+
+def paths_through(amplitude, kz_o, dkz, thickness_um, wavelength_nm) -> Paths:
+    """The o and e descendants of a slab of ``thickness_um`` (µm) at ``wavelength_nm``."""
+    cycles_per_unit_kz = thickness_um * 1e3 / wavelength_nm
+    return Paths(
+        amplitude=amplitude,
+        phase=jnp.stack([jnp.zeros_like(dkz), dkz * cycles_per_unit_kz], axis=-1),
+        reference_phase=kz_o * cycles_per_unit_kz,
+    )
+
+
 def slab_paths(n_o, n_e, axis, thickness_um, wavelength_nm, kx, ky, polarizer_rad,
                analyzer_rad, n_in, n_out, model) -> Paths:
     """The o and e descendants of a plane wave through the slab, after the analyser.
@@ -125,18 +192,10 @@ def slab_paths(n_o, n_e, axis, thickness_um, wavelength_nm, kx, ky, polarizer_ra
     All arguments broadcast together (``axis`` with a trailing 3). Angles in radians,
     thickness in µm, wavelength in nm; ``(kx, ky)`` the reduced transverse wave vector.
     """
-    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
-    cb, sb, _ = transverse_basis(kx, ky)
-    e_in = pupil_to_ps(polarizer_rad, cb, sb)
-    a_out = pupil_to_ps(analyzer_rad, cb, sb)
-    amp_o = jnp.einsum("...i,...ij,...j->...", a_out, j_o, e_in)
-    amp_e = jnp.einsum("...i,...ij,...j->...", a_out, j_e, e_in)
-    cycles_per_unit_kz = thickness_um * 1e3 / wavelength_nm
-    return Paths(
-        amplitude=jnp.stack([amp_o, amp_e], axis=-1),
-        phase=jnp.stack([jnp.zeros_like(dkz), dkz * cycles_per_unit_kz], axis=-1),
-        reference_phase=kz_o * cycles_per_unit_kz,
+    amp, kz_o, dkz = slab_amplitudes(
+        n_o, n_e, axis, kx, ky, polarizer_rad, analyzer_rad, n_in, n_out, model
     )
+    return paths_through(amp, kz_o, dkz, thickness_um, wavelength_nm)
 
 
 def _validate_wave(wavelength_nm, kx, ky, n_in, n_out):

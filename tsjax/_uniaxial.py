@@ -40,7 +40,8 @@ def safe_sqrt(x):
 
 
 def _dot(a, b):
-    return jnp.sum(a * b, axis=-1)
+    # written out: XLA on CPU does not fuse a reduction over a trailing axis of 3
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
 
 
 def _cross(a, b):

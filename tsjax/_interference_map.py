@@ -1,0 +1,157 @@
+"""Interference maps: where the rays' light is collected before it becomes an image.
+
+Only light that shares a point of the sensor, a direction, a polarisation and a
+wavelength interferes. Two maps, both dense JAX arrays:
+
+- `IntensityMap` (the default): cells × wavelength bins, holding intensity. The
+  descendants of one emitted ray (its o and e parts) are summed coherently, as complex
+  amplitudes, when the ray is traced; different emitted rays add in intensity, because the
+  source is spatially incoherent. 4 bytes (float32) per cell and bin, plus a count.
+- `PaperMap`: the paper's map, reproduced: cells × wavelength bins × discretised
+  directions × phase bins of 0.01 rad. Every descendant is deposited on its own, equal
+  bins merged by summing intensity, and the map is collected with formula 5,
+  ``I = Σ_m Σ_k √(I_m I_k) cos(φ_m − φ_k) = |Σ_m √I_m e^{iφ_m}|²``. Unlike the paper we
+  keep the sign of each descendant's projection on the analyser, as a phase of π, so that
+  a plate of zero retardation is black between crossed polars. Because the collect step
+  lets *all* the light in a cell, bin and direction interfere, it treats different
+  emitted rays as mutually coherent: right when they all carry the same phases (a
+  uniform plate, wavelengths at the bin centres), wrong when their phases spread inside a
+  cell or bin (a continuous wavelength over a bin of a thick plate, a steep wedge).
+"""
+
+from __future__ import annotations
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from ._jones import Paths, coherent_intensity
+from ._uniaxial import safe_sqrt
+
+__all__ = ["InterferenceMap", "IntensityMap", "PaperMap"]
+
+
+def _ratio(total, count):
+    """``total / count`` with 0 where nothing was deposited."""
+    ok = count > 0
+    return jnp.where(ok, total / jnp.where(ok, count, 1), 0)
+
+
+def _fold(padded, n):
+    """Fold a run map of length ``n + chunk`` back onto its ``n`` cells (wrap-around)."""
+    pad = (-padded.shape[0]) % n
+    return jnp.pad(padded, (0, pad)).reshape(-1, n).sum(axis=0)
+
+
+class InterferenceMap(eqx.Module):
+    """Abstract map: ``init`` the state, ``deposit`` rays into it, ``collect`` a spectrum.
+
+    ``n`` below is the number of (cell, wavelength bin) pairs; a flat bin is
+    ``cell · n_bins + bin``.
+    """
+
+    def init(self, n: int, chunk: int, contiguous: bool, dtype):
+        raise NotImplementedError
+
+    def deposit(self, state, flat_bin, paths: Paths, valid, first=None):
+        """Add a chunk of rays (R,). ``valid`` is false for padding rays. ``first`` is the
+        flat bin of the chunk's first ray when the sampler is contiguous (ray j of the
+        chunk then lies in flat bin ``(first + j) mod n``), else None."""
+        raise NotImplementedError
+
+    def collect(self, state, n: int, counts=None):
+        """The mean transmittance per flat bin, (n,). ``counts`` are the rays per flat bin
+        when the sampler knows them (contiguous samplers), else the map's own count."""
+        raise NotImplementedError
+
+    def nbytes(self, n: int, chunk: int, contiguous: bool, dtype) -> int:
+        raise NotImplementedError
+
+
+def _add_run(run, first, values):
+    """``run[first : first + R] += values`` (a contiguous deposit)."""
+    r = values.shape[0]
+    return jax.lax.dynamic_update_slice(run, jax.lax.dynamic_slice(run, (first,), (r,)) + values,
+                                        (first,))
+
+
+class IntensityMap(InterferenceMap):
+    """Cells × wavelength bins of intensity (the default map).
+
+    With a contiguous sampler it is one float per bin (plus one chunk of wrap-around);
+    otherwise it also counts the rays in each bin.
+    """
+
+    def init(self, n, chunk, contiguous, dtype):
+        return jnp.zeros((n + chunk,) if contiguous else (n, 2), dtype)
+
+    def deposit(self, state, flat_bin, paths, valid, first=None):
+        t = jnp.where(valid, coherent_intensity(paths), 0).reshape(-1)
+        if first is not None:
+            return _add_run(state, first, t)
+        flat_bin, valid = flat_bin.reshape(-1), valid.reshape(-1)
+        both = jnp.stack([t, valid.astype(t.dtype)], axis=-1)
+        return state.at[flat_bin].add(both, mode="promise_in_bounds")
+
+    def collect(self, state, n, counts=None):
+        if counts is not None:
+            return _ratio(_fold(state, n), counts.astype(state.dtype))
+        return _ratio(state[:, 0], state[:, 1])
+
+    def nbytes(self, n, chunk, contiguous, dtype):
+        return (n + chunk if contiguous else 2 * n) * jnp.dtype(dtype).itemsize
+
+
+class PaperMap(InterferenceMap):
+    """The paper's interference map: cells × bins × directions × phase bins.
+
+    Arguments:
+        phase_step_rad: width of a phase bin (the paper: 0.01 rad, phases rounded to two
+            decimals in [0, 2π), so 629 bins).
+
+    Directions are discretised as the paper's (φ, z) to 0.01; only the directions the
+    microscope can produce are stored — in orthoscopy every ray leaves along +z, so one.
+    Memory: ``4 · cells · bins · 629`` bytes in float32 — 247 MB for the paper's 64 × 48
+    cells with 32 wavelength samples.
+    """
+
+    phase_step_rad: float = eqx.field(default=0.01, static=True)
+
+    @property
+    def n_phase(self) -> int:
+        return int(math.floor(2 * math.pi / self.phase_step_rad)) + 1
+
+    def init(self, n, chunk, contiguous, dtype):
+        del chunk, contiguous
+        return jnp.zeros((n * self.n_phase,), dtype), jnp.zeros((n,), dtype)
+
+    def deposit(self, state, flat_bin, paths, valid, first=None):
+        del first  # the phase bins are scattered whatever the sampler
+        intensity, count = state
+        m = paths.amplitude.shape[-1]
+        flat_bin, valid = flat_bin.reshape(-1), valid.reshape(-1)
+        a = jnp.where(valid[:, None], paths.amplitude.reshape(-1, m), 0)
+        phase = paths.absolute_phase().reshape(-1, m)
+        # phase in cycles, + 1/2 cycle where the projection on the analyser is negative
+        cycles = phase + jnp.where(a < 0, 0.5, 0.0)
+        rad = (cycles - jnp.floor(cycles)) * (2 * math.pi)
+        pbin = jnp.round(rad / self.phase_step_rad).astype(jnp.int32) % self.n_phase
+        flat = flat_bin[:, None] * self.n_phase + pbin
+        intensity = intensity.at[flat.reshape(-1)].add((a * a).reshape(-1))
+        count = count.at[flat_bin].add(valid.astype(count.dtype))
+        return intensity, count
+
+    def collect(self, state, n, counts=None):
+        intensity, count = state
+        grid = intensity.reshape(n, self.n_phase)
+        phi = jnp.arange(self.n_phase, dtype=intensity.dtype) * self.phase_step_rad
+        amp = safe_sqrt(grid)
+        re = jnp.einsum("cp,p->c", amp, jnp.cos(phi))
+        im = jnp.einsum("cp,p->c", amp, jnp.sin(phi))
+        total = re * re + im * im
+        return _ratio(total, count if counts is None else counts.astype(total.dtype))
+
+    def nbytes(self, n, chunk, contiguous, dtype):
+        return jnp.dtype(dtype).itemsize * n * (self.n_phase + 1)

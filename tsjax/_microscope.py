@@ -1,0 +1,172 @@
+"""The polarising microscope: how the specimen is lit and imaged."""
+
+from __future__ import annotations
+
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from ._jones import Paths
+from ._plate import (
+    Plate,
+    check_finite,
+    check_model,
+    normal_incidence_amplitudes,
+    normal_incidence_projections,
+    paths_through,
+    slab_amplitudes,
+)
+
+__all__ = ["Microscope", "MODES", "Tracer", "WaveTracer", "NormalIncidenceTracer"]
+
+MODES = ("orthoscopic", "conoscopic")
+
+
+def _asarray(x):
+    return jnp.asarray(x, dtype=jnp.result_type(float))
+
+
+class Microscope(eqx.Module):
+    """A transmitted-light polarising microscope with an ideal polariser and analyser.
+
+    Arguments:
+        specimen: what is looked at (a `Plate`).
+        mode: ``"orthoscopic"`` (parallel light along the normal; each pixel a point of
+            the specimen) or ``"conoscopic"`` (an ideal aplanatic conoscope: each pixel a
+            direction, ``(kx, ky) = na · (u, v)``, see `Microscope.image_to_wave`).
+        polarizer_deg, analyzer_deg: transmission axes in degrees from +x towards +y;
+            0 and 90 are crossed polars.
+        stage_deg: rotation of the specimen about z (counter-clockwise seen from the
+            observer, the same sense as the azimuth), degrees.
+        n_in, n_out: indices of the media before and after the specimen.
+        field_of_view_um: width of the orthoscopic image on the specimen in µm; x = 0 at
+            the left edge, +y up; the height follows from the image's aspect ratio.
+        na: numerical aperture of the conoscope (below ``min(n_in, n_out)``).
+        model: ``"fresnel"`` (exact anisotropic Fresnel transmission at each face) or
+            ``"projection"`` (no interface losses).
+    """
+
+    specimen: Plate
+    mode: str = eqx.field(default="orthoscopic", static=True)
+    polarizer_deg: jax.Array = eqx.field(default=0.0, converter=_asarray)
+    analyzer_deg: jax.Array = eqx.field(default=90.0, converter=_asarray)
+    stage_deg: jax.Array = eqx.field(default=0.0, converter=_asarray)
+    n_in: jax.Array = eqx.field(default=1.0, converter=_asarray)
+    n_out: jax.Array = eqx.field(default=1.0, converter=_asarray)
+    field_of_view_um: jax.Array = eqx.field(default=1000.0, converter=_asarray)
+    na: jax.Array = eqx.field(default=0.85, converter=_asarray)
+    model: str = eqx.field(default="fresnel", static=True)
+
+    def __check_init__(self):
+        if not isinstance(self.specimen, Plate):
+            raise ValueError(f"specimen must be a Plate, got {type(self.specimen).__name__}")
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
+        check_model(self.model)
+        for name in ("polarizer_deg", "analyzer_deg", "stage_deg"):
+            check_finite(name, getattr(self, name))
+        check_finite("n_in", self.n_in, minimum=1.0)
+        check_finite("n_out", self.n_out, minimum=1.0)
+        check_finite("field_of_view_um", self.field_of_view_um, minimum=1e-9)
+        check_finite("na", self.na, minimum=0.0)
+        if not any(isinstance(v, jax.core.Tracer) for v in (self.na, self.n_in, self.n_out)):
+            if self.na >= min(self.n_in, self.n_out):
+                raise ValueError(
+                    f"na must be below min(n_in, n_out) = {min(self.n_in, self.n_out)}, "
+                    f"got {self.na}"
+                )
+
+    def image_to_wave(self, row, col, fx, fy, shape):
+        """Image point (pixel ``row``, ``col`` plus offsets in [0, 1)) → specimen point and
+        wave: ``(x_um, y_um, kx, ky, inside)``, all (R,).
+
+        Orthoscopic: ``x = (col + fx) · p``, ``y = (H − row − fy) · p`` with the pixel size
+        ``p = field_of_view_um / W``, and ``kx = ky = 0``. Conoscopic: ``u = (2(col + fx) −
+        W) / min(H, W)``, ``v = (H − 2(row + fy)) / min(H, W)``, ``(kx, ky) = na · (u, v)``;
+        points with u² + v² > 1 lie outside the aperture (``inside`` false, black).
+        """
+        h, w = shape
+        dtype = fx.dtype
+        xs = col.astype(dtype) + fx
+        ys = row.astype(dtype) + fy
+        if self.mode == "orthoscopic":
+            pixel = self.field_of_view_um / w
+            zero = jnp.zeros_like(fx)
+            return xs * pixel, (h - ys) * pixel, zero, zero, jnp.ones_like(fx, dtype=bool)
+        m = min(h, w)
+        u = (2 * xs - w) / m
+        v = (h - 2 * ys) / m
+        inside = u * u + v * v <= 1
+        kx = jnp.where(inside, self.na * u, 0)
+        ky = jnp.where(inside, self.na * v, 0)
+        zero = jnp.zeros_like(fx)
+        return zero, zero, kx, ky, inside
+
+    def _amplitudes(self, wavelength_nm, kx, ky):
+        """Per-wave amplitudes and k_z of the specimen's paths (see `slab_amplitudes`)."""
+        plate = self.specimen
+        shape = wavelength_nm.shape
+        b = lambda v: jnp.broadcast_to(v, shape)
+        return slab_amplitudes(
+            plate.material.n_o(wavelength_nm), plate.material.n_e(wavelength_nm),
+            jnp.broadcast_to(plate.axis(self.stage_deg), shape + (3,)), b(kx), b(ky),
+            b(jnp.deg2rad(self.polarizer_deg)), b(jnp.deg2rad(self.analyzer_deg)),
+            b(self.n_in), b(self.n_out), self.model,
+        )
+
+    def tracer(self) -> Tracer:
+        """The per-ray physics for this microscope, prepared for one render."""
+        if self.mode == "orthoscopic":
+            return NormalIncidenceTracer.build(self)
+        return WaveTracer(self)
+
+
+class Tracer(eqx.Module):
+    """Per-ray physics: the descendants of each ray after the analyser."""
+
+    def paths(self, x_um, y_um, kx, ky, rays, inside) -> Paths:
+        raise NotImplementedError
+
+
+class WaveTracer(Tracer):
+    """Evaluates the full plane-wave physics (modes, Fresnel faces) for every ray."""
+
+    microscope: Microscope
+
+    def paths(self, x_um, y_um, kx, ky, rays, inside):
+        del x_um, y_um  # a uniform plate looks the same everywhere
+        lam = rays.wavelength_nm
+        amp, kz_o, dkz = self.microscope._amplitudes(lam, kx, ky)
+        amp = jnp.where(inside[..., None], amp, 0)
+        return paths_through(amp, kz_o, dkz, self.microscope.specimen.thickness_um, lam)
+
+
+class NormalIncidenceTracer(Tracer):
+    """Orthoscopy: every ray travels along the normal, so the closed normal-incidence form
+    of the slab's amplitudes applies (`normal_incidence_amplitudes`); the polariser and
+    analyser projections are computed once per render and only the dispersion, the
+    Fresnel factors and the phase are evaluated per ray."""
+
+    microscope: Microscope
+    p_o: jax.Array
+    p_e: jax.Array
+
+    @classmethod
+    def build(cls, microscope: Microscope):
+        axis = microscope.specimen.axis(microscope.stage_deg)
+        p_o, p_e = normal_incidence_projections(
+            axis, jnp.deg2rad(microscope.polarizer_deg), jnp.deg2rad(microscope.analyzer_deg)
+        )
+        return cls(microscope, p_o, p_e)
+
+    def paths(self, x_um, y_um, kx, ky, rays, inside):
+        del x_um, y_um, kx, ky, inside  # the same wave everywhere, all inside
+        m = self.microscope
+        plate = m.specimen
+        lam = rays.wavelength_nm
+        amp, kz_o, dkz = normal_incidence_amplitudes(
+            plate.material.n_o(lam), plate.material.n_e(lam),
+            plate.axis(m.stage_deg), self.p_o, self.p_e, m.n_in, m.n_out, m.model,
+        )
+        return paths_through(amp, kz_o, dkz, plate.thickness_um, lam)

@@ -1,0 +1,216 @@
+"""`render`: trace rays through a microscope into an interference map; the `Image`."""
+
+from __future__ import annotations
+
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from tqdm.auto import tqdm
+
+from . import _colour
+from ._interference_map import IntensityMap, InterferenceMap, PaperMap
+from ._microscope import Microscope
+from ._sampler import MonteCarlo, Quadrature, Sampler
+
+__all__ = ["render", "Image"]
+
+
+class Image(eqx.Module):
+    """A rendered image.
+
+    Attributes:
+        spectrum: (H, W, L) mean transmittance per pixel and wavelength bin.
+        wavelengths_nm: (L,) bin centres in nm.
+        bin_edges_nm: (L + 1,) bin edges in nm.
+        weights: (L, 3) CIE XYZ weight of each bin under D65 (Y of unit transmittance = 1).
+        n_rays: the number of rays traced.
+        map_nbytes: the memory of the interference map in bytes.
+    """
+
+    spectrum: jax.Array
+    wavelengths_nm: jax.Array
+    bin_edges_nm: jax.Array
+    weights: jax.Array
+    n_rays: int = eqx.field(static=True)
+    map_nbytes: int = eqx.field(static=True)
+
+    @property
+    def xyz(self):
+        """(H, W, 3) CIE XYZ; D65 through parallel polars with no specimen gives Y = 1."""
+        return _colour.spectrum_to_xyz(self.spectrum, self.weights)
+
+    @property
+    def srgb(self):
+        """(H, W, 3) IEC 61966-2-1 encoded sRGB in [0, 1] (gamut-clipped in linear RGB)."""
+        return _colour.xyz_to_srgb(self.xyz)
+
+    @property
+    def lab(self):
+        """(H, W, 3) CIELAB relative to D65 with Y = 1."""
+        return _colour.xyz_to_lab(self.xyz)
+
+    def save(self, path, scale: int = 1):
+        """Write the sRGB image to a PNG file, each pixel ``scale`` × ``scale``."""
+        import matplotlib.image
+
+        rgb = np.asarray(self.srgb, dtype=np.float64)
+        if scale > 1:
+            rgb = np.repeat(np.repeat(rgb, scale, axis=0), scale, axis=1)
+        matplotlib.image.imsave(path, rgb)
+        return path
+
+
+def _as_sampler(sampler) -> Sampler:
+    if isinstance(sampler, Sampler):
+        return sampler
+    if sampler == "mc":
+        return MonteCarlo()
+    if sampler == "quadrature":
+        return Quadrature()
+    raise ValueError(f"sampler must be 'mc', 'quadrature' or a Sampler, got {sampler!r}")
+
+
+def _as_map(interference_map) -> InterferenceMap:
+    if isinstance(interference_map, InterferenceMap):
+        return interference_map
+    if interference_map == "intensity":
+        return IntensityMap()
+    if interference_map == "paper":
+        return PaperMap()
+    raise ValueError(
+        "interference_map must be 'intensity', 'paper' or an InterferenceMap, "
+        f"got {interference_map!r}"
+    )
+
+
+def _check_shape(shape) -> tuple[int, int]:
+    try:
+        h, w = (int(s) for s in shape)
+    except (TypeError, ValueError):
+        raise ValueError(f"shape must be a pair (H, W) of positive integers, got {shape!r}")
+    if h < 1 or w < 1 or (h, w) != tuple(shape):
+        raise ValueError(f"shape must be a pair (H, W) of positive integers, got {shape!r}")
+    return h, w
+
+
+def _cast(tree, dtype):
+    return jax.tree.map(lambda x: x.astype(dtype) if eqx.is_inexact_array(x) else x, tree)
+
+
+@eqx.filter_jit
+def _trace_batch(state, scene, seeds, offset, n_valid, sampler, imap, shape, n_bins, lo_nm,
+                 bin_width_nm, chunk, n_chunks, dtype):
+    h, w = shape
+    n = h * w * n_bins
+    tracer = scene.tracer()
+    # A contiguous sampler's chunk starts at bin 0 (chunk and batch are multiples of the
+    # bin count), so the chunk is laid out (R / L, L) with the bin along the last axis.
+    layout = (chunk // n_bins, n_bins) if sampler.contiguous else (chunk,)
+
+    def body(i, state):
+        local = (i * chunk + jnp.arange(chunk, dtype=jnp.int32)).reshape(layout)
+        rays = sampler.generate(
+            local.astype(jnp.uint32), offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype
+        )
+        x, y, kx, ky, inside = scene.image_to_wave(rays.row, rays.col, rays.fx, rays.fy, shape)
+        paths = tracer.paths(x, y, kx, ky, rays, inside)
+        flat = (rays.row * w + rays.col) * n_bins + rays.bin
+        first = (offset + i * chunk) % n if sampler.contiguous else None
+        return imap.deposit(state, flat, paths, local < n_valid, first)
+
+    return jax.lax.fori_loop(0, n_chunks, body, state)
+
+
+def render(
+    microscope: Microscope,
+    shape=(48, 64),
+    n_rays: int | None = None,
+    key=None,
+    sampler="mc",
+    interference_map="intensity",
+    wavelength_bins: int = 40,
+    dtype=jnp.float32,
+    chunk_size: int = 2**16,
+    batch_size: int = 2**24,
+    progress: bool | None = None,
+) -> Image:
+    """Render what the microscope shows.
+
+    Arguments:
+        microscope: the `Microscope` (specimen, illumination, polars).
+        shape: ``(H, W)`` in pixels; row 0 is the top (+y).
+        n_rays: rays to trace (Monte Carlo); None for the sampler's default. The
+            Quadrature sampler fixes its own count.
+        key: a JAX PRNG key (``jax.random.key(0)`` or a legacy ``PRNGKey``); the same key
+            gives the same image. Default ``jax.random.key(0)``.
+        sampler: ``"mc"`` (`MonteCarlo`, the paper's loop), ``"quadrature"``
+            (`Quadrature`, deterministic and smooth) or a `Sampler`.
+        interference_map: ``"intensity"`` (`IntensityMap`), ``"paper"`` (`PaperMap`) or an
+            `InterferenceMap`.
+        wavelength_bins: L equal bins over 380–780 nm.
+        dtype: float32 (default) or float64 (needs ``jax_enable_x64``).
+        chunk_size: rays per step of the ray loop; memory is bounded by it, whatever
+            ``n_rays`` is.
+        batch_size: rays per compiled call; a progress bar counts the calls.
+        progress: show a tqdm progress bar (None: only for renders of 8 calls or more).
+
+    Returns:
+        An `Image`.
+    """
+    if not isinstance(microscope, Microscope):
+        raise ValueError(f"microscope must be a Microscope, got {type(microscope).__name__}")
+    h, w = _check_shape(shape)
+    sampler = _as_sampler(sampler)
+    imap = _as_map(interference_map)
+    dtype = jnp.dtype(dtype)
+    if dtype not in (jnp.dtype(jnp.float32), jnp.dtype(jnp.float64)):
+        raise ValueError(f"dtype must be float32 or float64, got {dtype}")
+    if dtype == jnp.float64 and not jax.config.jax_enable_x64:
+        raise ValueError("dtype=float64 needs jax.config.update('jax_enable_x64', True)")
+    if isinstance(imap, PaperMap) and microscope.mode != "orthoscopic":
+        raise ValueError(
+            "interference_map='paper' is available in orthoscopy only: in conoscopy its "
+            "direction bins (φ, z to 0.01) would need ~10¹² bytes for 64 × 48 cells"
+        )
+    for name, v in (("chunk_size", chunk_size), ("batch_size", batch_size)):
+        if int(v) != v or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v}")
+    edges = _colour.bin_edges(wavelength_bins)
+    n_bins = len(edges) - 1
+    n_pixels = h * w
+    total = sampler.total_rays(n_rays, n_pixels, n_bins)
+    if key is None:
+        key = jax.random.key(0)
+
+    chunk = int(min(chunk_size, 1024 * math.ceil(total / 1024)))
+    if sampler.contiguous:
+        chunk = n_bins * math.ceil(chunk / n_bins)
+    per_batch = chunk * max(1, int(batch_size) // chunk)
+    n_batches = math.ceil(total / per_batch)
+    scene = _cast(microscope, dtype)
+    n = n_pixels * n_bins
+    state = imap.init(n, chunk, sampler.contiguous, dtype)
+    lo_nm, bin_width_nm = float(edges[0]), float(edges[1] - edges[0])
+    show = n_batches >= 8 if progress is None else bool(progress)
+    for b in tqdm(range(n_batches), disable=not show, desc="tsjax.render", unit="batch"):
+        start = b * per_batch
+        n_valid = min(per_batch, total - start)
+        seeds = jax.random.bits(jax.random.fold_in(key, b), (4,), jnp.uint32)
+        offset = jnp.int32(sampler.batch_offset(start, n_pixels, n_bins))
+        state = _trace_batch(
+            state, scene, seeds, offset, jnp.int32(n_valid), sampler, imap, (h, w), n_bins,
+            lo_nm, bin_width_nm, chunk, math.ceil(n_valid / chunk), dtype,
+        )
+    counts = sampler.counts(total, n_pixels, n_bins)
+    spectrum = imap.collect(state, n, counts).reshape(h, w, n_bins)
+    return Image(
+        spectrum=spectrum,
+        wavelengths_nm=jnp.asarray(0.5 * (edges[1:] + edges[:-1]), dtype),
+        bin_edges_nm=jnp.asarray(edges, dtype),
+        weights=jnp.asarray(_colour.bin_weights(edges), dtype),
+        n_rays=total,
+        map_nbytes=imap.nbytes(n, chunk, sampler.contiguous, dtype),
+    )
