@@ -9,17 +9,17 @@ in `tsjax.data.minerals`, each with its source and valid range.
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
-from jaxtyping import Array, ArrayLike, Float
+
+from ._checks import as_float_array
 
 __all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy"]
 
 
-def _asarray(x) -> Array:
-    return jnp.asarray(x, dtype=jnp.result_type(float))
 
 
-def _um2(wavelength_nm) -> Array:
+def _um2(wavelength_nm) -> jax.Array:
     lam = jnp.asarray(wavelength_nm) * 1e-3
     return lam * lam
 
@@ -27,14 +27,14 @@ def _um2(wavelength_nm) -> Array:
 class Dispersion(eqx.Module):
     """Abstract refractive-index formula: `n = formula(wavelength_nm)`."""
 
-    def __call__(self, wavelength_nm: ArrayLike) -> Float[Array, "..."]:
+    def __call__(self, wavelength_nm) -> jax.Array:
         raise NotImplementedError
 
 
 class Constant(Dispersion):
     """A wavelength-independent index."""
 
-    value: Float[Array, ""] = eqx.field(converter=_asarray)
+    value: jax.Array = eqx.field(converter=as_float_array)
 
     def __call__(self, wavelength_nm):
         return jnp.broadcast_to(self.value, jnp.shape(wavelength_nm)).astype(
@@ -49,9 +49,9 @@ class Sellmeier(Dispersion):
     (1972) have `a = 1`.
     """
 
-    a: Float[Array, ""] = eqx.field(converter=_asarray)
-    b: Float[Array, " terms"] = eqx.field(converter=_asarray)
-    c: Float[Array, " terms"] = eqx.field(converter=_asarray)
+    a: jax.Array = eqx.field(converter=as_float_array)
+    b: jax.Array = eqx.field(converter=as_float_array)
+    c: jax.Array = eqx.field(converter=as_float_array)
 
     def __call__(self, wavelength_nm):
         lam2 = _um2(wavelength_nm)
@@ -64,9 +64,9 @@ class Sellmeier(Dispersion):
 class InversePole(Dispersion):
     """`n² = a + Σ_i b_i / (λ² − c_i)`, λ in µm (the form of DeVore 1951 for rutile)."""
 
-    a: Float[Array, ""] = eqx.field(converter=_asarray)
-    b: Float[Array, " terms"] = eqx.field(converter=_asarray)
-    c: Float[Array, " terms"] = eqx.field(converter=_asarray)
+    a: jax.Array = eqx.field(converter=as_float_array)
+    b: jax.Array = eqx.field(converter=as_float_array)
+    c: jax.Array = eqx.field(converter=as_float_array)
 
     def __call__(self, wavelength_nm):
         lam2 = _um2(wavelength_nm)
@@ -79,7 +79,7 @@ class InversePole(Dispersion):
 class Cauchy(Dispersion):
     """`n = Σ_k A_k / λ^(2k)`, λ in µm: `coefficients = (A_0, A_1, …)`."""
 
-    coefficients: Float[Array, " terms"] = eqx.field(converter=_asarray)
+    coefficients: jax.Array = eqx.field(converter=as_float_array)
 
     def __call__(self, wavelength_nm):
         inv = 1.0 / _um2(wavelength_nm)

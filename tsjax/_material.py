@@ -5,9 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import equinox as eqx
-import jax
-import numpy as np
 
+from ._checks import check_finite
 from ._dispersion import Constant, Dispersion
 
 __all__ = ["UniaxialMaterial", "IsotropicMaterial"]
@@ -21,12 +20,7 @@ def _as_dispersion(value) -> Dispersion | Callable:
 
 def _check_index(name: str, value) -> None:
     if isinstance(value, Constant):
-        v = value.value
-        if isinstance(v, jax.core.Tracer):
-            return
-        v = np.asarray(v)
-        if not np.all(np.isfinite(v)) or np.any(v < 1.0):
-            raise ValueError(f"{name} must be a finite refractive index >= 1, got {v}")
+        check_finite(name, value.value, minimum=1.0)
 
 
 class UniaxialMaterial(eqx.Module):

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from ._checks import as_float_array, check_finite
 from ._jones import Paths
 from ._plate import (
     Plate,
-    check_finite,
     check_model,
     normal_incidence_amplitudes,
     normal_incidence_projections,
@@ -23,8 +22,6 @@ __all__ = ["Microscope", "MODES", "Tracer", "WaveTracer", "NormalIncidenceTracer
 MODES = ("orthoscopic", "conoscopic")
 
 
-def _asarray(x):
-    return jnp.asarray(x, dtype=jnp.result_type(float))
 
 
 class Microscope(eqx.Module):
@@ -49,13 +46,13 @@ class Microscope(eqx.Module):
 
     specimen: Plate
     mode: str = eqx.field(default="orthoscopic", static=True)
-    polarizer_deg: jax.Array = eqx.field(default=0.0, converter=_asarray)
-    analyzer_deg: jax.Array = eqx.field(default=90.0, converter=_asarray)
-    stage_deg: jax.Array = eqx.field(default=0.0, converter=_asarray)
-    n_in: jax.Array = eqx.field(default=1.0, converter=_asarray)
-    n_out: jax.Array = eqx.field(default=1.0, converter=_asarray)
-    field_of_view_um: jax.Array = eqx.field(default=1000.0, converter=_asarray)
-    na: jax.Array = eqx.field(default=0.85, converter=_asarray)
+    polarizer_deg: jax.Array = eqx.field(default=0.0, converter=as_float_array)
+    analyzer_deg: jax.Array = eqx.field(default=90.0, converter=as_float_array)
+    stage_deg: jax.Array = eqx.field(default=0.0, converter=as_float_array)
+    n_in: jax.Array = eqx.field(default=1.0, converter=as_float_array)
+    n_out: jax.Array = eqx.field(default=1.0, converter=as_float_array)
+    field_of_view_um: jax.Array = eqx.field(default=1000.0, converter=as_float_array)
+    na: jax.Array = eqx.field(default=0.85, converter=as_float_array)
     model: str = eqx.field(default="fresnel", static=True)
 
     def __check_init__(self):

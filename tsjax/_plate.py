@@ -6,8 +6,8 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
-import numpy as np
 
+from ._checks import as_float_array, check_finite
 from ._interface import ModeSet, transmission
 from ._jones import Paths, coherent_intensity, pupil_to_ps
 from ._material import UniaxialMaterial
@@ -25,22 +25,6 @@ __all__ = ["Plate", "slab_paths", "jones_matrix", "plane_wave_transmittance", "M
 MODELS = ("fresnel", "projection")
 
 
-def _asarray(x):
-    return jnp.asarray(x, dtype=jnp.result_type(float))
-
-
-def check_finite(name: str, value, minimum: float | None = None) -> None:
-    """Raise ValueError naming ``name`` if a concrete value is NaN/inf or below minimum.
-
-    Traced values (inside jit or grad) cannot be inspected and are let through.
-    """
-    if isinstance(value, jax.core.Tracer):
-        return
-    v = np.asarray(value)
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} must be finite, got {v}")
-    if minimum is not None and np.any(v < minimum):
-        raise ValueError(f"{name} must be >= {minimum}, got {v}")
 
 
 def check_model(model: str) -> None:
@@ -61,9 +45,9 @@ class Plate(eqx.Module):
     """
 
     material: UniaxialMaterial
-    thickness_um: jax.Array = eqx.field(converter=_asarray)
-    tilt_deg: jax.Array = eqx.field(converter=_asarray, default=0.0)
-    azimuth_deg: jax.Array = eqx.field(converter=_asarray, default=0.0)
+    thickness_um: jax.Array = eqx.field(converter=as_float_array)
+    tilt_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
+    azimuth_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
 
     def __check_init__(self):
         if not isinstance(self.material, UniaxialMaterial):
@@ -210,7 +194,7 @@ def _broadcast_plane_wave(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_
                           n_out):
     args = jnp.broadcast_arrays(
         *(
-            _asarray(v)
+            as_float_array(v)
             for v in (
                 wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out,
                 plate.thickness_um, plate.tilt_deg, plate.azimuth_deg,

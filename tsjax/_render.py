@@ -90,7 +90,9 @@ def _check_shape(shape) -> tuple[int, int]:
     try:
         h, w = (int(s) for s in shape)
     except (TypeError, ValueError):
-        raise ValueError(f"shape must be a pair (H, W) of positive integers, got {shape!r}")
+        raise ValueError(
+            f"shape must be a pair (H, W) of positive integers, got {shape!r}"
+        ) from None
     if h < 1 or w < 1 or (h, w) != tuple(shape):
         raise ValueError(f"shape must be a pair (H, W) of positive integers, got {shape!r}")
     return h, w

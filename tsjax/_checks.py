@@ -1,0 +1,35 @@
+"""Argument conversion and validation shared by the scene objects.
+
+Wrong shapes or settings raise `ValueError` naming the argument. Values are checked
+when they are concrete; inside `jit` or `grad` they are tracers and cannot be inspected
+here, so the functions that take them guard with `equinox.error_if` where it matters.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+__all__ = ["as_float_array", "check_finite"]
+
+
+def as_float_array(x) -> jax.Array:
+    """``x`` as a JAX array, keeping the dtype of a floating array (so float32 inputs stay
+    float32 when x64 is on) and using the default float dtype otherwise."""
+    if isinstance(x, (jax.Array, np.ndarray)) and jnp.issubdtype(x.dtype, jnp.floating):
+        return jnp.asarray(x)
+    if isinstance(x, float):
+        return jnp.asarray(x)  # weakly typed: it adopts the dtype of what it meets
+    return jnp.asarray(x, dtype=jnp.result_type(float))
+
+
+def check_finite(name: str, value, minimum: float | None = None) -> None:
+    """Raise ValueError naming ``name`` if a concrete value is NaN/inf or below minimum."""
+    if isinstance(value, jax.core.Tracer):
+        return
+    v = np.asarray(value)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite, got {v}")
+    if minimum is not None and np.any(v < minimum):
+        raise ValueError(f"{name} must be >= {minimum}, got {v}")

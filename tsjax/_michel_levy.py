@@ -1,0 +1,252 @@
+"""Michel-Lévy interference colours: a plate at 45° between polars, and the classic chart.
+
+A birefringent plate with its vibration directions at 45° to the polars transmits the
+fraction ``sin²(π Γ(λ) / λ)`` of the light between crossed polars and
+``cos²(π Γ(λ) / λ)`` between parallel polars, where ``Γ = |Δn| · d`` is its retardation
+in nm. Weighting that transmittance by CIE D65 and the CIE 1931 2° observer (the weights of
+`tsjax._colour`) gives the interference colour of each retardation; the colours are
+written in `jax.numpy` and so are differentiable with respect to the retardation.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._colour import SPECTRAL_RANGE_NM, bin_weights, spectrum_to_xyz, xyz_to_srgb
+
+__all__ = ["michel_levy", "michel_levy_xyz", "plot_michel_levy"]
+
+#: Width in nm of the wavelength bins the transmittance is integrated over.
+GRID_STEP_NM = 1.0
+#: Wavelength in nm (sodium D) at which a dispersive material's Γ equals the given Γ.
+REFERENCE_WAVELENGTH_NM = 589.3
+#: Retardation in nm of the first-order red ("sensitive tint") and of each order.
+FIRST_ORDER_RED_NM = 550.0
+
+_POLARS = ("crossed", "parallel")
+
+
+@functools.lru_cache(maxsize=4)
+def _grid(step_nm: float = GRID_STEP_NM):
+    """Bin centres (L,) in nm and bin-integrated XYZ weights (L, 3), float64 numpy."""
+    lo, hi = SPECTRAL_RANGE_NM
+    n = round((hi - lo) / step_nm)
+    edges = np.linspace(lo, hi, n + 1)
+    return 0.5 * (edges[:-1] + edges[1:]), bin_weights(edges)
+
+
+def _is_tracer(x) -> bool:
+    return isinstance(x, jax.core.Tracer)
+
+
+def _check_polars(polars) -> None:
+    if not isinstance(polars, str) or polars not in _POLARS:
+        raise ValueError(f"polars must be 'crossed' or 'parallel', got {polars!r}")
+
+
+def _as_retardation(retardation_nm):
+    """Retardation as a float jnp array (N,), checked when concrete."""
+    if not _is_tracer(retardation_nm):
+        r = np.asarray(retardation_nm)
+        if r.ndim > 1:
+            raise ValueError(
+                f"retardation_nm must be a scalar or a 1-D array, got shape {r.shape}"
+            )
+        if not np.issubdtype(r.dtype, np.number) or np.iscomplexobj(r):
+            raise ValueError(f"retardation_nm must be real numbers, got dtype {r.dtype}")
+        if not np.all(np.isfinite(r)):
+            raise ValueError(f"retardation_nm must be finite, got {r}")
+        if np.any(r < 0):
+            raise ValueError(f"retardation_nm must be >= 0 (it is |Δn|·d), got {r}")
+    elif jnp.ndim(retardation_nm) > 1:
+        raise ValueError(
+            "retardation_nm must be a scalar or a 1-D array, "
+            f"got shape {jnp.shape(retardation_nm)}"
+        )
+    r = jnp.asarray(retardation_nm)
+    if not jnp.issubdtype(r.dtype, jnp.floating):
+        r = r.astype(jnp.result_type(float))
+    return jnp.atleast_1d(r)
+
+
+def _dispersion_ratio(dispersion, lam, dtype):
+    """Δn(λ) / Δn(589.3 nm) at ``lam`` (L,) nm, or None for no dispersion."""
+    if dispersion is None:
+        return None
+    biref = getattr(dispersion, "birefringence", None)
+    if not callable(biref):
+        raise ValueError(
+            "dispersion must be None or a material with a callable `birefringence` "
+            f"(e.g. tsjax.mineral('quartz')), got {type(dispersion).__name__}"
+        )
+    ref = jnp.asarray(biref(jnp.asarray(REFERENCE_WAVELENGTH_NM, dtype=dtype)))
+    if not _is_tracer(ref):
+        ref_value = np.asarray(ref)
+        if ref_value.shape != () or not np.isfinite(ref_value) or ref_value == 0:
+            raise ValueError(
+                "dispersion: birefringence at 589.3 nm must be a finite nonzero scalar, "
+                f"got {ref_value}"
+            )
+    return jnp.asarray(biref(jnp.asarray(lam, dtype=dtype))) / ref
+
+
+def michel_levy_xyz(retardation_nm, polars="crossed", dispersion=None):
+    """CIE XYZ (N, 3) of the interference colours of retardations ``retardation_nm``.
+
+    The plate lies at 45° between ``polars`` (``"crossed"``: transmittance
+    ``sin²(πΓ(λ)/λ)``; ``"parallel"``: ``cos²(πΓ(λ)/λ)``) under CIE D65, seen by the
+    CIE 1931 2° observer; XYZ is normalised so that transmittance 1 gives
+    `tsjax.white_xyz()` (Y = 1).
+
+    Arguments:
+        retardation_nm: Γ = |Δn|·d in nm, ≥ 0: a scalar (giving N = 1) or a 1-D array (N,).
+        polars: ``"crossed"`` or ``"parallel"``.
+        dispersion: None (Γ the same at every wavelength) or a material such as
+            ``tsjax.mineral("quartz")``, whose signed ``birefringence(λ)`` scales Γ:
+            ``Γ(λ) = Γ · Δn(λ) / Δn(589.3 nm)``.
+
+    The spectrum is integrated over 380–780 nm in 1 nm bins: each bin's weight is the
+    exact integral of D65 × CMF over it (summed from the 0.05 nm table of
+    `tsjax._colour`), and the transmittance is taken at the bin centre. Against an exact
+    0.1 nm integration this is within ΔE2000 ≈ 0.05 up to Γ = 4000 nm
+    (tests/test_michel_levy.py). Differentiable with respect to ``retardation_nm`` (and a
+    dispersion's coefficients); the gradient is finite everywhere, Γ = 0 included. Inputs
+    are checked only when concrete (not under `jax.jit`/`jax.grad` tracing).
+    """
+    _check_polars(polars)
+    r = _as_retardation(retardation_nm)
+    lam_np, weights = _grid()
+    lam = jnp.asarray(lam_np, dtype=r.dtype)
+    ratio = _dispersion_ratio(dispersion, lam_np, r.dtype)
+    gamma = r[:, None] if ratio is None else r[:, None] * ratio[None, :].astype(r.dtype)
+    s = jnp.sin(jnp.pi * gamma / lam)
+    t = s * s if polars == "crossed" else 1.0 - s * s
+    return spectrum_to_xyz(t, weights)
+
+
+def michel_levy(retardation_nm, polars="crossed", dispersion=None):
+    """sRGB (N, 3) in [0, 1] of the interference colours of retardations ``retardation_nm``.
+
+    The colours of `michel_levy_xyz` (same arguments: Γ in nm, ``polars``, ``dispersion``)
+    encoded as IEC 61966-2-1 sRGB, with out-of-gamut colours clipped in linear RGB.
+    """
+    return xyz_to_srgb(michel_levy_xyz(retardation_nm, polars=polars, dispersion=dispersion))
+
+
+def _ordinal(k: int) -> str:
+    if 10 <= k % 100 <= 20:
+        return f"{k}th"
+    return f"{k}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(k % 10, 'th') }"
+
+
+def plot_michel_levy(
+    max_retardation_nm=1800.0,
+    max_thickness_um=50.0,
+    birefringences=(0.009, 0.018, 0.03, 0.06, 0.1, 0.172),
+    ax=None,
+    polars="crossed",
+    dispersion=None,
+):
+    """The Michel-Lévy chart: interference colour against retardation and thickness.
+
+    The x axis is the retardation Γ from 0 to ``max_retardation_nm`` (nm), the y axis the
+    thickness d from 0 to ``max_thickness_um`` (µm); the background is the
+    `michel_levy` colour of each x. Straight lines from the origin are the plates of
+    constant birefringence ``Δn`` in ``birefringences`` (Γ = Δn · d · 1000), labelled with
+    their Δn where they leave the chart; dashed vertical lines mark the order boundaries
+    at multiples of 550 nm, and the first-order red (sensitive tint) at 550 nm is marked.
+
+    Arguments:
+        max_retardation_nm: right edge of the chart in nm (> 0).
+        max_thickness_um: top edge of the chart in µm (> 0).
+        birefringences: the |Δn| of the lines drawn (each > 0).
+        ax: a matplotlib Axes to draw into, or None for a new `matplotlib.figure.Figure`
+            (no pyplot state; works with any backend).
+        polars, dispersion: as for `michel_levy`.
+
+    Returns the matplotlib Figure drawn on. Each birefringence line is a `Line2D` with
+    gid ``"birefringence"``; the background is the Axes' only image.
+    """
+    _check_polars(polars)
+    max_r = float(max_retardation_nm)
+    max_d = float(max_thickness_um)
+    if not np.isfinite(max_r) or max_r <= 0:
+        raise ValueError(f"max_retardation_nm must be finite and > 0, got {max_retardation_nm}")
+    if not np.isfinite(max_d) or max_d <= 0:
+        raise ValueError(f"max_thickness_um must be finite and > 0, got {max_thickness_um}")
+    biref = np.asarray(birefringences, dtype=float).reshape(-1)
+    if not np.all(np.isfinite(biref)) or np.any(biref <= 0):
+        raise ValueError(f"birefringences must be finite and > 0, got {birefringences}")
+
+    if ax is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(11, 6.5), layout="constrained")
+        ax = fig.add_subplot()
+    else:
+        fig = ax.figure
+
+    # Background: one column of colour per pixel-ish step in Γ, centred on its Γ.
+    n_cols = 1200
+    edges = np.linspace(0.0, max_r, n_cols + 1)
+    rgb = np.asarray(michel_levy(0.5 * (edges[:-1] + edges[1:]), polars, dispersion))
+    ax.imshow(
+        rgb[None, :, :], extent=(0.0, max_r, 0.0, max_d), origin="lower", aspect="auto",
+        interpolation="nearest", zorder=0,
+    )
+    ax.set_xlim(0.0, max_r)
+    ax.set_ylim(0.0, max_d)
+
+    # Order boundaries and names.
+    n_orders = int(np.ceil(max_r / FIRST_ORDER_RED_NM - 1e-9))
+    for k in range(1, n_orders + 1):
+        boundary = k * FIRST_ORDER_RED_NM
+        if boundary < max_r:
+            ax.axvline(boundary, color="k", ls="--", lw=0.9, alpha=0.7, zorder=2)
+        centre = (k - 0.5) * FIRST_ORDER_RED_NM
+        if centre < max_r:
+            ax.text(
+                centre, 0.02 * max_d, f"{_ordinal(k)} order", ha="center", va="bottom",
+                fontsize=10, zorder=4,
+                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.75),
+            )
+
+    # First-order red (sensitive tint).
+    if FIRST_ORDER_RED_NM <= max_r:
+        ax.annotate(
+            "1st-order red\n(sensitive tint, 550 nm)", xy=(FIRST_ORDER_RED_NM, 0.5 * max_d),
+            xytext=(8, 0), textcoords="offset points", ha="left", va="center", fontsize=9,
+            zorder=4, bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.75),
+        )
+        ax.plot(
+            [FIRST_ORDER_RED_NM], [0.5 * max_d], marker="o", ms=5, color="k", zorder=4,
+            gid="sensitive-tint",
+        )
+
+    # Lines of constant birefringence, Γ (nm) = Δn · d (µm) · 1000.
+    for dn in biref:
+        slope = dn * 1000.0  # nm of Γ per µm of thickness
+        if slope * max_d <= max_r:  # leaves through the top
+            x_end, y_end = slope * max_d, max_d
+            text = dict(xy=(x_end, y_end), xytext=(0, 3), ha="center", va="bottom")
+        else:  # leaves through the right edge
+            x_end, y_end = max_r, max_r / slope
+            text = dict(xy=(x_end, y_end), xytext=(3, 0), ha="left", va="center")
+        ax.plot([0.0, x_end], [0.0, y_end], color="k", lw=0.8, zorder=3, gid="birefringence")
+        ax.annotate(
+            f"{dn:g}", textcoords="offset points", fontsize=9, annotation_clip=False, **text
+        )
+
+    ax.set_xlabel("Retardation Γ (nm)")
+    ax.set_ylabel("Thickness d (µm)")
+    suffix = "" if dispersion is None else f", {getattr(dispersion, 'name', 'dispersive')}"
+    ax.set_title(f"Michel-Lévy chart (D65, {polars} polars{suffix})", pad=22)
+    ax.text(
+        1.0, 1.0, "Δn", transform=ax.transAxes, ha="left", va="bottom", fontsize=9,
+        fontweight="bold",
+    )
+    return fig
