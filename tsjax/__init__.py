@@ -17,6 +17,7 @@ from ._dispersion import Cauchy, Constant, Dispersion, InversePole, Sellmeier
 from ._interference_map import IntensityMap, InterferenceMap, PaperMap
 from ._jones import Paths, apply_modifier, coherency_matrix, linear_polarizer
 from ._material import IsotropicMaterial, UniaxialMaterial
+from ._michel_levy import michel_levy, michel_levy_xyz, plot_michel_levy
 from ._microscope import Microscope
 from ._minerals import mineral, minerals
 from ._plate import Plate, jones_matrix, plane_wave_transmittance
@@ -46,6 +47,9 @@ __all__ = [
     "linear_polarizer",
     "IsotropicMaterial",
     "UniaxialMaterial",
+    "michel_levy",
+    "michel_levy_xyz",
+    "plot_michel_levy",
     "Microscope",
     "mineral",
     "minerals",

@@ -130,6 +130,6 @@ def _lab_f(t):
 def xyz_to_lab(xyz, white=None):
     """CIELAB (..., 3) of XYZ (..., 3), relative to ``white`` (default: D65 with Y = 1)."""
     w = jnp.asarray(white_xyz() if white is None else white, dtype=xyz.dtype)
-    f = _lab_f(xyz / w)
+    f = _lab_f(xyz / jnp.broadcast_to(w, xyz.shape))
     fx, fy, fz = f[..., 0], f[..., 1], f[..., 2]
     return jnp.stack([116 * fy - 16, 500 * (fx - fy), 200 * (fy - fz)], axis=-1)

@@ -94,14 +94,25 @@ def pupil_to_ps(angle_rad, cb, sb):
     return jnp.stack([c * cb + s * sb, s * cb - c * sb], axis=-1)
 
 
+def _complex_dtype(*arrays):
+    """complex128 if any input is double precision, else complex64 (no implicit promotion)."""
+    wide = any(jnp.finfo(a.dtype).bits == 64 for a in arrays if jnp.issubdtype(a.dtype,
+                                                                              jnp.inexact))
+    return jnp.complex128 if wide else jnp.complex64
+
+
 def coherency_matrix(jones):
     """``E E†`` of Jones vectors (..., 2): (..., 2, 2), complex."""
     jones = jnp.asarray(jones)
+    jones = jones.astype(_complex_dtype(jones))
     return jones[..., :, None] * jnp.conj(jones[..., None, :])
 
 
 def apply_modifier(m, cm):
-    """``M · CM · M†`` (formula 9)."""
+    """``M · CM · M†`` (formula 9), for (..., 2, 2) Jones matrices and coherency matrices."""
+    m, cm = jnp.asarray(m), jnp.asarray(cm)
+    dtype = _complex_dtype(m, cm)
+    m, cm = m.astype(dtype), cm.astype(dtype)
     return jnp.einsum("...ij,...jk,...lk->...il", m, cm, jnp.conj(m))
 
 

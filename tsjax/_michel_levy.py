@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import functools
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._checks import as_float_array
 from ._colour import SPECTRAL_RANGE_NM, bin_weights, spectrum_to_xyz, xyz_to_srgb
 
 __all__ = ["michel_levy", "michel_levy_xyz", "plot_michel_levy"]
@@ -49,49 +51,58 @@ def _check_polars(polars) -> None:
 
 
 def _as_retardation(retardation_nm):
-    """Retardation as a float jnp array (N,), checked when concrete."""
+    """Retardation as a floating jnp array (N,), checked when concrete.
+
+    A floating array keeps its dtype (float32 stays float32 with x64 on); anything else
+    becomes the default float dtype.
+    """
     if not _is_tracer(retardation_nm):
         r = np.asarray(retardation_nm)
         if r.ndim > 1:
             raise ValueError(
                 f"retardation_nm must be a scalar or a 1-D array, got shape {r.shape}"
             )
-        if not np.issubdtype(r.dtype, np.number) or np.iscomplexobj(r):
+        if not (np.issubdtype(r.dtype, np.integer) or np.issubdtype(r.dtype, np.floating)):
             raise ValueError(f"retardation_nm must be real numbers, got dtype {r.dtype}")
         if not np.all(np.isfinite(r)):
             raise ValueError(f"retardation_nm must be finite, got {r}")
         if np.any(r < 0):
             raise ValueError(f"retardation_nm must be >= 0 (it is |Δn|·d), got {r}")
-    elif jnp.ndim(retardation_nm) > 1:
+    elif retardation_nm.ndim > 1:
         raise ValueError(
-            "retardation_nm must be a scalar or a 1-D array, "
-            f"got shape {jnp.shape(retardation_nm)}"
+            f"retardation_nm must be a scalar or a 1-D array, got shape {retardation_nm.shape}"
         )
-    r = jnp.asarray(retardation_nm)
-    if not jnp.issubdtype(r.dtype, jnp.floating):
-        r = r.astype(jnp.result_type(float))
-    return jnp.atleast_1d(r)
+    r = as_float_array(retardation_nm)
+    return jnp.atleast_1d(r.astype(r.dtype))  # drop weak typing: the output has r's dtype
 
 
-def _dispersion_ratio(dispersion, lam, dtype):
-    """Δn(λ) / Δn(589.3 nm) at ``lam`` (L,) nm, or None for no dispersion."""
-    if dispersion is None:
-        return None
+def _dispersion_ratio(dispersion, lam_nm, dtype):
+    """Δn(λ) / Δn(589.3 nm) (L,) in ``dtype`` at the wavelengths ``lam_nm`` (L,) in nm."""
     biref = getattr(dispersion, "birefringence", None)
     if not callable(biref):
         raise ValueError(
             "dispersion must be None or a material with a callable `birefringence` "
             f"(e.g. tsjax.mineral('quartz')), got {type(dispersion).__name__}"
         )
-    ref = jnp.asarray(biref(jnp.asarray(REFERENCE_WAVELENGTH_NM, dtype=dtype)))
+    ref, dn = _birefringence_at(dispersion, jnp.asarray(lam_nm, dtype=dtype))
     if not _is_tracer(ref):
-        ref_value = np.asarray(ref)
-        if ref_value.shape != () or not np.isfinite(ref_value) or ref_value == 0:
+        value = np.asarray(ref)
+        if value.shape != () or not np.isfinite(value) or value == 0:
             raise ValueError(
                 "dispersion: birefringence at 589.3 nm must be a finite nonzero scalar, "
-                f"got {ref_value}"
+                f"got {value}"
             )
-    return jnp.asarray(biref(jnp.asarray(lam, dtype=dtype))) / ref
+    return (dn / ref).astype(dtype)
+
+
+@eqx.filter_jit
+def _birefringence_at(material, lam_nm):
+    """(Δn(589.3 nm), Δn(lam_nm) (L,)) of ``material``, in the material's own dtype."""
+    # A Python float is weakly typed, so the material is evaluated in its own dtype (under
+    # strict dtype promotion a float32 λ would not meet float64 coefficients).
+    ref = jnp.asarray(material.birefringence(REFERENCE_WAVELENGTH_NM))
+    dn = jnp.asarray(material.birefringence(lam_nm.astype(ref.dtype)))
+    return ref, dn
 
 
 def michel_levy_xyz(retardation_nm, polars="crossed", dispersion=None):
@@ -103,7 +114,8 @@ def michel_levy_xyz(retardation_nm, polars="crossed", dispersion=None):
     `tsjax.white_xyz()` (Y = 1).
 
     Arguments:
-        retardation_nm: Γ = |Δn|·d in nm, ≥ 0: a scalar (giving N = 1) or a 1-D array (N,).
+        retardation_nm: Γ = |Δn|·d in nm, ≥ 0: a scalar (giving N = 1) or a 1-D array
+            (N,). A floating array keeps its dtype; other input gets the default float.
         polars: ``"crossed"`` or ``"parallel"``.
         dispersion: None (Γ the same at every wavelength) or a material such as
             ``tsjax.mineral("quartz")``, whose signed ``birefringence(λ)`` scales Γ:
@@ -111,20 +123,29 @@ def michel_levy_xyz(retardation_nm, polars="crossed", dispersion=None):
 
     The spectrum is integrated over 380–780 nm in 1 nm bins: each bin's weight is the
     exact integral of D65 × CMF over it (summed from the 0.05 nm table of
-    `tsjax._colour`), and the transmittance is taken at the bin centre. Against an exact
-    0.1 nm integration this is within ΔE2000 ≈ 0.05 up to Γ = 4000 nm
-    (tests/test_michel_levy.py). Differentiable with respect to ``retardation_nm`` (and a
-    dispersion's coefficients); the gradient is finite everywhere, Γ = 0 included. Inputs
-    are checked only when concrete (not under `jax.jit`/`jax.grad` tracing).
+    `tsjax._colour`), and the transmittance is taken at the bin centre. Against an
+    independent 0.125 nm float64 integration with colour-science this is within
+    ΔE2000 ≈ 0.01 (float32) for Γ up to 4000 nm (tests/test_michel_levy.py), so no finer
+    grid is needed. Differentiable with respect to ``retardation_nm`` (and a dispersion's
+    coefficients); the gradient is finite everywhere, Γ = 0 included. Inputs are checked
+    only when concrete (not under `jax.jit`/`jax.grad` tracing).
     """
     _check_polars(polars)
     r = _as_retardation(retardation_nm)
     lam_np, weights = _grid()
-    lam = jnp.asarray(lam_np, dtype=r.dtype)
-    ratio = _dispersion_ratio(dispersion, lam_np, r.dtype)
-    gamma = r[:, None] if ratio is None else r[:, None] * ratio[None, :].astype(r.dtype)
-    s = jnp.sin(jnp.pi * gamma / lam)
-    t = s * s if polars == "crossed" else 1.0 - s * s
+    ratio = None if dispersion is None else _dispersion_ratio(dispersion, lam_np, r.dtype)
+    return _xyz_kernel(
+        r, ratio, jnp.asarray(lam_np, dtype=r.dtype), jnp.asarray(weights, dtype=r.dtype),
+        polars == "crossed",
+    )
+
+
+@functools.partial(jax.jit, static_argnames="crossed")
+def _xyz_kernel(r, ratio, lam, weights, crossed):
+    """XYZ (N, 3) of retardations r (N,) nm, Δn ratios (L,) or None, bins lam (L,) nm."""
+    gamma = r[:, None] if ratio is None else r[:, None] * ratio[None, :]
+    s = jnp.sin(jnp.pi * gamma / lam[None, :])
+    t = s * s if crossed else 1.0 - s * s
     return spectrum_to_xyz(t, weights)
 
 
@@ -134,13 +155,17 @@ def michel_levy(retardation_nm, polars="crossed", dispersion=None):
     The colours of `michel_levy_xyz` (same arguments: Γ in nm, ``polars``, ``dispersion``)
     encoded as IEC 61966-2-1 sRGB, with out-of-gamut colours clipped in linear RGB.
     """
-    return xyz_to_srgb(michel_levy_xyz(retardation_nm, polars=polars, dispersion=dispersion))
+    return _xyz_to_srgb(michel_levy_xyz(retardation_nm, polars=polars, dispersion=dispersion))
+
+
+_xyz_to_srgb = jax.jit(xyz_to_srgb)
 
 
 def _ordinal(k: int) -> str:
     if 10 <= k % 100 <= 20:
         return f"{k}th"
-    return f"{k}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(k % 10, 'th') }"
+    suffix = {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{suffix}"
 
 
 def plot_michel_levy(
@@ -209,8 +234,8 @@ def plot_michel_levy(
             ax.axvline(boundary, color="k", ls="--", lw=0.9, alpha=0.7, zorder=2)
         centre = (k - 0.5) * FIRST_ORDER_RED_NM
         if centre < max_r:
-            ax.text(
-                centre, 0.02 * max_d, f"{_ordinal(k)} order", ha="center", va="bottom",
+            ax.text(  # at the top, where the Δn lines have spread apart
+                centre, 0.985 * max_d, f"{_ordinal(k)} order", ha="center", va="top",
                 fontsize=10, zorder=4,
                 bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.75),
             )

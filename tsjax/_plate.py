@@ -192,15 +192,15 @@ def _validate_wave(wavelength_nm, kx, ky, n_in, n_out):
 
 def _broadcast_plane_wave(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in,
                           n_out):
-    args = jnp.broadcast_arrays(
-        *(
-            as_float_array(v)
-            for v in (
-                wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out,
-                plate.thickness_um, plate.tilt_deg, plate.azimuth_deg,
-            )
+    args = [
+        as_float_array(v)
+        for v in (
+            wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out,
+            plate.thickness_um, plate.tilt_deg, plate.azimuth_deg,
         )
-    )
+    ]
+    dtype = jnp.result_type(*args)  # python scalars are weak: float32 inputs stay float32
+    args = jnp.broadcast_arrays(*(a.astype(dtype) for a in args))
     lam, kx, ky, pol, ana, n_in, n_out, d, tilt, azim = args
     axis = optic_axis(jnp.deg2rad(tilt), jnp.deg2rad(azim))
     n_o = plate.material.n_o(lam)
@@ -228,9 +228,12 @@ def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.
     )
     j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
     w = 2 * jnp.pi * d * 1e3 / lam
-    ph_o = jnp.exp(1j * w * kz_o)[..., None, None]
-    ph_e = jnp.exp(1j * w * (kz_o + dkz))[..., None, None]
-    j = j_o * ph_o + j_e * ph_e
+
+    def phasor(phase):
+        return jax.lax.complex(jnp.cos(phase), jnp.sin(phase))[..., None, None]
+
+    ph_o, ph_e = phasor(w * kz_o), phasor(w * (kz_o + dkz))
+    j = j_o.astype(ph_o.dtype) * ph_o + j_e.astype(ph_e.dtype) * ph_e
     return _evanescent_guard(j, kx[..., None, None], ky[..., None, None],
                              n_in[..., None, None], n_out[..., None, None],
                              n_o[..., None, None], n_e[..., None, None])
