@@ -11,7 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-__all__ = ["as_float_array", "check_finite"]
+__all__ = ["as_float_array", "check_finite", "common_float_dtype"]
 
 
 def as_float_array(x) -> jax.Array:
@@ -33,3 +33,12 @@ def check_finite(name: str, value, minimum: float | None = None) -> None:
         raise ValueError(f"{name} must be finite, got {v}")
     if minimum is not None and np.any(v < minimum):
         raise ValueError(f"{name} must be >= {minimum}, got {v}")
+
+
+def common_float_dtype(*arrays):
+    """The widest floating dtype among the strongly typed ``arrays`` (weakly typed Python
+    scalars adapt), chosen explicitly so that strict dtype promotion never has to."""
+    strong = [a.dtype for a in arrays if not getattr(a, "weak_type", False)]
+    if not strong:
+        return jnp.result_type(float)
+    return max(strong, key=lambda d: jnp.finfo(d).bits)

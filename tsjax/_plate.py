@@ -7,7 +7,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ._checks import as_float_array, check_finite
+from ._checks import as_float_array, check_finite, common_float_dtype
 from ._interface import ModeSet, transmission
 from ._jones import Paths, coherent_intensity, pupil_to_ps
 from ._material import UniaxialMaterial
@@ -199,7 +199,7 @@ def _broadcast_plane_wave(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_
             plate.thickness_um, plate.tilt_deg, plate.azimuth_deg,
         )
     ]
-    dtype = jnp.result_type(*args)  # python scalars are weak: float32 inputs stay float32
+    dtype = common_float_dtype(*args)  # python scalars are weak: float32 inputs stay float32
     args = jnp.broadcast_arrays(*(a.astype(dtype) for a in args))
     lam, kx, ky, pol, ana, n_in, n_out, d, tilt, azim = args
     axis = optic_axis(jnp.deg2rad(tilt), jnp.deg2rad(azim))

@@ -9,10 +9,9 @@ from the user's JAX key through `jax.random`, so the same key gives the same ima
 
 from __future__ import annotations
 
-import jax
 import jax.numpy as jnp
 
-__all__ = ["hash32", "seeds_from_key", "uniform01", "ray_uniforms"]
+__all__ = ["hash32", "uniform01", "ray_uniforms"]
 
 
 def hash32(x):
@@ -24,13 +23,6 @@ def hash32(x):
     x = x ^ (x >> 15)
     x = x * jnp.uint32(0x31848BAB)
     return x ^ (x >> 14)
-
-
-def seeds_from_key(key, n: int = 4):
-    """``n`` uint32 seeds from a JAX key (typed ``jax.random.key`` or legacy ``PRNGKey``)."""
-    if isinstance(key, int):
-        raise ValueError("key must be a JAX PRNG key such as jax.random.key(0), not an int")
-    return jax.random.bits(key, (n,), jnp.uint32)
 
 
 def uniform01(bits, dtype):

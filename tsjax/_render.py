@@ -103,19 +103,19 @@ def _cast(tree, dtype):
 
 
 @eqx.filter_jit
-def _trace_batch(state, scene, seeds, offset, n_valid, sampler, imap, shape, n_bins, lo_nm,
-                 bin_width_nm, chunk, n_chunks, dtype):
+def _trace_batch(state, scene, seeds, counter_base, offset, n_valid, sampler, imap, shape,
+                 n_bins, lo_nm, bin_width_nm, chunk, n_chunks, dtype):
     h, w = shape
     n = h * w * n_bins
     tracer = scene.tracer()
-    # A contiguous sampler's chunk starts at bin 0 (chunk and batch are multiples of the
-    # bin count), so the chunk is laid out (R / L, L) with the bin along the last axis.
-    layout = (chunk // n_bins, n_bins) if sampler.contiguous else (chunk,)
-
     def body(i, state):
-        local = (i * chunk + jnp.arange(chunk, dtype=jnp.int32)).reshape(layout)
+        local = i * chunk + jnp.arange(chunk, dtype=jnp.int32)
+        # The global ray index mod 2³² is the random counter (batches, powers of two, never
+        # straddle a multiple of 2³²; the seeds change from one 2³² block to the next), so
+        # the image does not depend on the batching.
+        counter = local.astype(jnp.uint32) + counter_base
         rays = sampler.generate(
-            local.astype(jnp.uint32), offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype
+            counter, offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype
         )
         x, y, kx, ky, inside = scene.image_to_wave(rays.row, rays.col, rays.fx, rays.fy, shape)
         paths = tracer.paths(x, y, kx, ky, rays, inside)
@@ -154,9 +154,9 @@ def render(
             `InterferenceMap`.
         wavelength_bins: L equal bins over 380–780 nm.
         dtype: float32 (default) or float64 (needs ``jax_enable_x64``).
-        chunk_size: rays per step of the ray loop; memory is bounded by it, whatever
-            ``n_rays`` is.
-        batch_size: rays per compiled call; a progress bar counts the calls.
+        chunk_size: rays per step of the ray loop (a power of two); memory is bounded by
+            it, whatever ``n_rays`` is.
+        batch_size: rays per compiled call (a power of two); a progress bar counts them.
         progress: show a tqdm progress bar (None: only for renders of 8 calls or more).
 
     Returns:
@@ -178,19 +178,21 @@ def render(
             "direction bins (φ, z to 0.01) would need ~10¹² bytes for 64 × 48 cells"
         )
     for name, v in (("chunk_size", chunk_size), ("batch_size", batch_size)):
-        if int(v) != v or v < 1:
-            raise ValueError(f"{name} must be a positive integer, got {v}")
+        if int(v) != v or v < 1 or int(v) & (int(v) - 1) or v > 2**32:
+            raise ValueError(f"{name} must be a power of two up to 2**32, got {v}")
     edges = _colour.bin_edges(wavelength_bins)
     n_bins = len(edges) - 1
     n_pixels = h * w
     total = sampler.total_rays(n_rays, n_pixels, n_bins)
     if key is None:
         key = jax.random.key(0)
+    if not isinstance(key, jax.Array):
+        raise ValueError(
+            f"key must be a JAX PRNG key such as jax.random.key(0), got {type(key).__name__}"
+        )
 
-    chunk = int(min(chunk_size, 1024 * math.ceil(total / 1024)))
-    if sampler.contiguous:
-        chunk = n_bins * math.ceil(chunk / n_bins)
-    per_batch = chunk * max(1, int(batch_size) // chunk)
+    chunk = int(min(chunk_size, max(1024, 1 << (total - 1).bit_length())))
+    per_batch = max(chunk, int(batch_size))
     n_batches = math.ceil(total / per_batch)
     scene = _cast(microscope, dtype)
     n = n_pixels * n_bins
@@ -200,11 +202,12 @@ def render(
     for b in tqdm(range(n_batches), disable=not show, desc="tsjax.render", unit="batch"):
         start = b * per_batch
         n_valid = min(per_batch, total - start)
-        seeds = jax.random.bits(jax.random.fold_in(key, b), (4,), jnp.uint32)
+        high, low = divmod(start, 2**32)
+        seeds = jax.random.bits(jax.random.fold_in(key, high), (4,), jnp.uint32)
         offset = jnp.int32(sampler.batch_offset(start, n_pixels, n_bins))
         state = _trace_batch(
-            state, scene, seeds, offset, jnp.int32(n_valid), sampler, imap, (h, w), n_bins,
-            lo_nm, bin_width_nm, chunk, math.ceil(n_valid / chunk), dtype,
+            state, scene, seeds, jnp.uint32(low), offset, jnp.int32(n_valid), sampler, imap,
+            (h, w), n_bins, lo_nm, bin_width_nm, chunk, math.ceil(n_valid / chunk), dtype,
         )
     counts = sampler.counts(total, n_pixels, n_bins)
     spectrum = imap.collect(state, n, counts).reshape(h, w, n_bins)

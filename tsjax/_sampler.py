@@ -21,10 +21,7 @@ __all__ = ["Sampler", "MonteCarlo", "Quadrature", "Rays"]
 class Rays(NamedTuple):
     """A chunk of emitted rays: pixel row and column, offsets in [0, 1) inside the pixel
     (fx along +column, fy along +row, i.e. downwards), wavelength bin, the wavelength's
-    fraction in [0, 1) across its bin, and the wavelength in nm.
-
-    All arrays have the counters' shape: (R,), or (R / L, L) for a contiguous sampler,
-    whose last axis is then the wavelength bin."""
+    fraction in [0, 1) across its bin, and the wavelength in nm; all (R,)."""
 
     row: jnp.ndarray
     col: jnp.ndarray
@@ -103,7 +100,7 @@ class MonteCarlo(Sampler):
             return None
         strata = n_pixels * n_bins
         base, extra = divmod(total, strata)
-        return base + (jnp.arange(strata) < extra)
+        return base + (jnp.arange(strata) < extra).astype(jnp.int32)
 
     def generate(self, counter, offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype):
         h, w = shape
