@@ -23,7 +23,8 @@ def bin_average_reference(plate, n_bins=40, per_bin=64, **kw):
 
 @pytest.mark.parametrize(
     "sampler",
-    [tsjax.MonteCarlo(), tsjax.MonteCarlo(stratified=True), tsjax.Quadrature(samples_per_bin=8)],
+    [tsjax.MonteCarlo(), tsjax.MonteCarlo(stratified=False),
+     tsjax.Quadrature(samples_per_bin=8)],
 )
 @pytest.mark.parametrize("model", ["fresnel", "projection"])
 def test_samplers_agree_with_plane_wave_reference(sampler, model):
@@ -82,7 +83,7 @@ def test_paper_map_agrees_for_uniform_plate_and_discrete_wavelengths():
     """With wavelengths at the bin centres every ray in a cell carries the same phases,
     so the paper's map (formula 5 over phase bins) equals the intensity map."""
     scope = tsjax.Microscope(tsjax.Plate(CALCITE, 30.0, 80.0, 30.0))
-    sampler = tsjax.MonteCarlo(continuous_wavelength=False)
+    sampler = tsjax.MonteCarlo(stratified=False, continuous_wavelength=False)
     kw = dict(shape=(2, 3), n_rays=60_000, sampler=sampler, wavelength_bins=16)
     a = tsjax.render(scope, **kw)
     b = tsjax.render(scope, interference_map="paper", **kw)
@@ -122,7 +123,8 @@ def test_monte_carlo_error_falls_as_inverse_square_root():
     errs = []
     for n in ns:
         e = [np.sqrt(np.mean((tsjax.render(scope, shape=(2, 2), n_rays=int(n),
-                                           key=jax.random.key(k), wavelength_bins=8).spectrum
+                                           key=jax.random.key(k), wavelength_bins=8,
+                                           sampler=tsjax.MonteCarlo(stratified=False)).spectrum
                               - ref) ** 2)) for k in range(3)]
         errs.append(np.mean(e))
     slope = np.polyfit(np.log(ns), np.log(errs), 1)[0]

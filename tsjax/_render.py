@@ -115,7 +115,7 @@ def _trace_batch(state, scene, seeds, counter_base, offset, n_valid, sampler, im
         # the image does not depend on the batching.
         counter = local.astype(jnp.uint32) + counter_base
         rays = sampler.generate(
-            counter, offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype
+            counter, local + offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype
         )
         x, y, kx, ky, inside = scene.image_to_wave(rays.row, rays.col, rays.fx, rays.fy, shape)
         paths = tracer.paths(x, y, kx, ky, rays, inside)

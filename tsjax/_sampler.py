@@ -59,29 +59,32 @@ class Sampler(eqx.Module):
         """Where a batch starting at global ray ``start`` begins in the sampler's pattern."""
         return start % (n_pixels * n_bins)
 
-    def generate(self, counter, offset, seeds, shape, n_bins, lo_nm, bin_width_nm,
+    def generate(self, counter, pattern, seeds, shape, n_bins, lo_nm, bin_width_nm,
                  dtype) -> Rays:
-        """Rays for the uint32 in-batch counters ``counter`` (R,) of a batch whose pattern
-        starts at ``offset`` (int32 scalar), hashed with the batch's ``seeds``."""
+        """Rays (R,) for the uint32 random ``counter`` (the global ray index mod 2³², hashed
+        with ``seeds``) and the int32 ``pattern`` position (the in-batch index plus the
+        batch's `batch_offset`)."""
         raise NotImplementedError
 
 
 class MonteCarlo(Sampler):
-    """Random rays: a uniform point on the source and a uniform wavelength (the paper).
+    """Random rays: uniform points on the source and uniform wavelengths (the paper's loop).
 
     Arguments:
-        stratified: False (default) draws every ray independently, as the paper's loop
-            does: a uniform point on the whole source and a uniform wavelength in
-            380–780 nm; the map counts the rays that fall in each pixel and bin. True
-            jitters instead: ray ``i`` goes to pixel-and-bin ``i mod (pixels · bins)`` at a
-            uniform random point inside it — same expectation, lower noise, and every
-            pixel and bin gets its share.
+        stratified: True (default) jitters: ray ``i`` goes to pixel-and-bin
+            ``i mod (pixels · bins)``, at a uniform random point of the pixel and a uniform
+            random wavelength of the bin. Every ray is still a uniform random source point
+            and wavelength within its stratum, the expectation is the paper's, the noise is
+            lower, no pixel or bin goes empty, and the deposit is a contiguous add (about
+            twice as fast). False is the paper's loop literally: each ray an independent
+            uniform point on the whole source and wavelength in 380–780 nm; the map counts
+            the rays that land in each pixel and bin.
         continuous_wavelength: True (default) draws λ uniformly inside its bin, so a
             high-retardation plate is not aliased; False uses the bin centres, like the
             paper's discrete samples λ = 380 + 400 ξ / n.
     """
 
-    stratified: bool = eqx.field(default=False, static=True)
+    stratified: bool = eqx.field(default=True, static=True)
     continuous_wavelength: bool = eqx.field(default=True, static=True)
 
     @property
@@ -90,7 +93,7 @@ class MonteCarlo(Sampler):
 
     def total_rays(self, n_rays, n_pixels, n_bins):
         if n_rays is None:
-            return 64 * n_pixels * n_bins if self.stratified else 256 * n_pixels
+            return 16 * n_pixels * n_bins  # 16 rays per pixel and wavelength bin
         if int(n_rays) != n_rays or n_rays < 1:
             raise ValueError(f"n_rays must be a positive integer, got {n_rays}")
         return int(n_rays)
@@ -102,11 +105,11 @@ class MonteCarlo(Sampler):
         base, extra = divmod(total, strata)
         return base + (jnp.arange(strata) < extra).astype(jnp.int32)
 
-    def generate(self, counter, offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype):
+    def generate(self, counter, pattern, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype):
         h, w = shape
         u_x, u_y, u_l = ray_uniforms(counter, seeds, 3, dtype)
         if self.stratified:
-            stratum = (counter.astype(jnp.int32) + offset) % (h * w * n_bins)
+            stratum = pattern % (h * w * n_bins)
             bin_ = stratum % n_bins
             pixel = stratum // n_bins
             row, col = pixel // w, pixel % w
@@ -166,11 +169,11 @@ class Quadrature(Sampler):
     def batch_offset(self, start, n_pixels, n_bins):
         return start
 
-    def generate(self, counter, offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype):
-        del seeds
+    def generate(self, counter, pattern, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype):
+        del counter, seeds
         h, w = shape
         p, m = self.points_per_pixel, self.samples_per_bin
-        i = counter.astype(jnp.int32) + offset
+        i = pattern
         strata = h * w * n_bins
         stratum, sub = i % strata, i // strata  # consecutive rays, consecutive strata
         bin_ = stratum % n_bins
