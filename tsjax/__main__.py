@@ -26,8 +26,8 @@ def _demo(output: str, n_rays: int) -> None:
         ("Calcite 30 µm, axis tilted 12°\nconoscopic, NA 0.85",
          tsjax.Microscope(tsjax.Plate(calcite, 30.0, 12.0, 30.0), mode="conoscopic"),
          (160, 160)),
-        ("Quartz 2 mm, axis ⊥ section\nconoscopic, NA 0.5",
-         tsjax.Microscope(tsjax.Plate(quartz, 2000.0, 0.0), mode="conoscopic", na=0.5),
+        ("Quartz 100 µm, axis in the section at 45°\nconoscopic, NA 0.85",
+         tsjax.Microscope(tsjax.Plate(quartz, 100.0, 90.0, 45.0), mode="conoscopic"),
          (160, 160)),
     ]
     fig = Figure(figsize=(3.2 * len(panels), 3.7), dpi=110)
