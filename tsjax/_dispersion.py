@@ -20,8 +20,13 @@ __all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy"]
 
 
 def _um2(wavelength_nm) -> jax.Array:
-    lam = jnp.asarray(wavelength_nm) * 1e-3
+    lam = as_float_array(wavelength_nm) * 1e-3
     return lam * lam
+
+
+def _like(coefficient, x):
+    """A coefficient in the dtype of the wavelengths it meets (float32 stays float32)."""
+    return coefficient.astype(x.dtype)
 
 
 class Dispersion(eqx.Module):
@@ -55,9 +60,10 @@ class Sellmeier(Dispersion):
 
     def __call__(self, wavelength_nm):
         lam2 = _um2(wavelength_nm)
-        n2 = self.a
-        for i in range(self.b.shape[0]):  # written out: a tiny reduction would not fuse
-            n2 = n2 + self.b[i] * lam2 / (lam2 - self.c[i])
+        a, b, c = (_like(v, lam2) for v in (self.a, self.b, self.c))
+        n2 = a
+        for i in range(b.shape[0]):  # written out: a tiny reduction would not fuse
+            n2 = n2 + b[i] * lam2 / (lam2 - c[i])
         return jnp.sqrt(n2)
 
 
@@ -70,9 +76,10 @@ class InversePole(Dispersion):
 
     def __call__(self, wavelength_nm):
         lam2 = _um2(wavelength_nm)
-        n2 = self.a
-        for i in range(self.b.shape[0]):
-            n2 = n2 + self.b[i] / (lam2 - self.c[i])
+        a, b, c = (_like(v, lam2) for v in (self.a, self.b, self.c))
+        n2 = a
+        for i in range(b.shape[0]):
+            n2 = n2 + b[i] / (lam2 - c[i])
         return jnp.sqrt(n2)
 
 
@@ -83,7 +90,8 @@ class Cauchy(Dispersion):
 
     def __call__(self, wavelength_nm):
         inv = 1.0 / _um2(wavelength_nm)
+        coefficients = _like(self.coefficients, inv)
         n = jnp.zeros_like(inv)
-        for i in range(self.coefficients.shape[0] - 1, -1, -1):
-            n = n * inv + self.coefficients[i]
+        for i in range(coefficients.shape[0] - 1, -1, -1):
+            n = n * inv + coefficients[i]
         return n

@@ -1,6 +1,7 @@
 """Refractive-index data of uniaxial minerals, each entry with its source and valid range.
 
-Dispersion formulas take the wavelength in µm (see `tsjax._dispersion`). Entries given as
+The formulas' coefficients are in µm units (see `tsjax._dispersion`); the materials
+built from them are called with wavelengths in nm. Entries given as
 constants are the indices for the sodium D line (589.3 nm) and carry no dispersion: the
 mineral handbooks tabulate ranges of composition rather than dispersion curves for them,
 so a constant mid-range value is the honest entry. Natural minerals vary with composition:
@@ -48,7 +49,7 @@ MINERALS: dict[str, MineralEntry] = {
     "corundum": MineralEntry(
         n_o=Sellmeier(
             a=1.0,
-            b=(1.4313493, 0.65054713, 9.3536076),
+            b=(1.4313493, 0.65054713, 5.3414021),
             c=(0.0726631**2, 0.1193242**2, 18.028251**2),
         ),
         n_e=Sellmeier(
