@@ -20,9 +20,10 @@ from ._material import IsotropicMaterial, UniaxialMaterial
 from ._michel_levy import michel_levy, michel_levy_xyz, plot_michel_levy
 from ._microscope import Microscope
 from ._minerals import mineral, minerals
-from ._plate import Plate, jones_matrix, plane_wave_transmittance
+from ._plate import jones_matrix, plane_wave_transmittance
 from ._render import Image, render
 from ._sampler import MonteCarlo, Quadrature, Sampler
+from ._specimen import Plate, Specimen, Wedge
 
 __all__ = [
     "data",
@@ -54,6 +55,8 @@ __all__ = [
     "mineral",
     "minerals",
     "Plate",
+    "Specimen",
+    "Wedge",
     "jones_matrix",
     "plane_wave_transmittance",
     "Image",

@@ -15,8 +15,10 @@ wavelength interferes. Two maps, both dense JAX arrays:
   a plate of zero retardation is black between crossed polars. Because the collect step
   lets *all* the light in a cell, bin and direction interfere, it treats different
   emitted rays as mutually coherent: right when they all carry the same phases (a
-  uniform plate, wavelengths at the bin centres), wrong when their phases spread inside a
-  cell or bin (a continuous wavelength over a bin of a thick plate, a steep wedge).
+  uniform plate, wavelengths at the bin centres), wrong as soon as the absolute phases
+  n·d/λ spread inside a cell or bin — with wavelengths continuous over a 10 nm bin that
+  is already so for a 30 µm section (n d Δλ/λ² ≈ 1.5 cycles), and a wedge spreads them
+  across a cell. Such a map can then even report T > 1.
 """
 
 from __future__ import annotations

@@ -9,13 +9,13 @@ import jax.numpy as jnp
 from ._checks import as_float_array, check_finite
 from ._jones import Paths
 from ._plate import (
-    Plate,
     check_model,
     normal_incidence_amplitudes,
     normal_incidence_projections,
     paths_through,
     slab_amplitudes,
 )
+from ._specimen import Specimen
 
 __all__ = ["Microscope", "MODES", "Tracer", "WaveTracer", "NormalIncidenceTracer"]
 
@@ -28,7 +28,7 @@ class Microscope(eqx.Module):
     """A transmitted-light polarising microscope with an ideal polariser and analyser.
 
     Arguments:
-        specimen: what is looked at (a `Plate`).
+        specimen: what is looked at (a `Plate` or a `Wedge`).
         mode: ``"orthoscopic"`` (parallel light along the normal; each pixel a point of
             the specimen) or ``"conoscopic"`` (an ideal aplanatic conoscope: each pixel a
             direction, ``(kx, ky) = na · (u, v)``, see `Microscope.image_to_wave`).
@@ -44,7 +44,7 @@ class Microscope(eqx.Module):
             ``"projection"`` (no interface losses).
     """
 
-    specimen: Plate
+    specimen: Specimen
     mode: str = eqx.field(default="orthoscopic", static=True)
     polarizer_deg: jax.Array = eqx.field(default=0.0, converter=as_float_array)
     analyzer_deg: jax.Array = eqx.field(default=90.0, converter=as_float_array)
@@ -56,8 +56,10 @@ class Microscope(eqx.Module):
     model: str = eqx.field(default="fresnel", static=True)
 
     def __check_init__(self):
-        if not isinstance(self.specimen, Plate):
-            raise ValueError(f"specimen must be a Plate, got {type(self.specimen).__name__}")
+        if not isinstance(self.specimen, Specimen):
+            raise ValueError(
+                f"specimen must be a Plate or a Wedge, got {type(self.specimen).__name__}"
+            )
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
         check_model(self.model)
@@ -81,7 +83,8 @@ class Microscope(eqx.Module):
         Orthoscopic: ``x = (col + fx) · p``, ``y = (H − row − fy) · p`` with the pixel size
         ``p = field_of_view_um / W``, and ``kx = ky = 0``. Conoscopic: ``u = (2(col + fx) −
         W) / min(H, W)``, ``v = (H − 2(row + fy)) / min(H, W)``, ``(kx, ky) = na · (u, v)``;
-        points with u² + v² > 1 lie outside the aperture (``inside`` false, black).
+        points with u² + v² > 1 lie outside the aperture (``inside`` false, black); the
+        conoscope looks through the centre of the field of view.
         """
         h, w = shape
         dtype = fx.dtype
@@ -97,8 +100,8 @@ class Microscope(eqx.Module):
         inside = u * u + v * v <= 1
         kx = jnp.where(inside, self.na * u, 0)
         ky = jnp.where(inside, self.na * v, 0)
-        zero = jnp.zeros_like(fx)
-        return zero, zero, kx, ky, inside
+        centre = jnp.zeros_like(fx) + self.field_of_view_um / 2
+        return centre, centre * (h / w), kx, ky, inside
 
     def _amplitudes(self, wavelength_nm, kx, ky):
         """Per-wave amplitudes and k_z of the specimen's paths (see `slab_amplitudes`)."""
@@ -132,11 +135,11 @@ class WaveTracer(Tracer):
     microscope: Microscope
 
     def paths(self, x_um, y_um, kx, ky, rays, inside):
-        del x_um, y_um  # a uniform plate looks the same everywhere
         lam = rays.wavelength_nm
         amp, kz_o, dkz = self.microscope._amplitudes(lam, kx, ky)
         amp = jnp.where(inside[..., None], amp, 0)
-        return paths_through(amp, kz_o, dkz, self.microscope.specimen.thickness_um, lam)
+        d = self.microscope.specimen.thickness_at(x_um, y_um)
+        return paths_through(amp, kz_o, dkz, d, lam)
 
 
 class NormalIncidenceTracer(Tracer):
@@ -158,7 +161,7 @@ class NormalIncidenceTracer(Tracer):
         return cls(microscope, p_o, p_e)
 
     def paths(self, x_um, y_um, kx, ky, rays, inside):
-        del x_um, y_um, kx, ky, inside  # the same wave everywhere, all inside
+        del kx, ky, inside  # the same wave everywhere, all inside
         m = self.microscope
         plate = m.specimen
         lam = rays.wavelength_nm
@@ -166,4 +169,4 @@ class NormalIncidenceTracer(Tracer):
             plate.material.n_o(lam), plate.material.n_e(lam),
             plate.axis(m.stage_deg), self.p_o, self.p_e, m.n_in, m.n_out, m.model,
         )
-        return paths_through(amp, kz_o, dkz, plate.thickness_um, lam)
+        return paths_through(amp, kz_o, dkz, plate.thickness_at(x_um, y_um), lam)

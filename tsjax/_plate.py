@@ -1,5 +1,5 @@
-"""A uniaxial plate between two isotropic media: its plane-wave Jones matrix, split into
-the o and e paths, and the public plane-wave transmittance."""
+"""A uniaxial slab between two isotropic media: its plane-wave Jones matrix, split into
+the o and e paths, and the public plane-wave transmittance of a `Plate`."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import jax.numpy as jnp
 from ._checks import as_float_array, check_finite, common_float_dtype
 from ._interface import ModeSet, transmission
 from ._jones import Paths, coherent_intensity, pupil_to_ps
-from ._material import UniaxialMaterial
+from ._specimen import Plate
 from ._uniaxial import (
     isotropic_kz,
     isotropic_modes,
@@ -30,37 +30,6 @@ MODELS = ("fresnel", "projection")
 def check_model(model: str) -> None:
     if model not in MODELS:
         raise ValueError(f"model must be one of {MODELS}, got {model!r}")
-
-
-class Plate(eqx.Module):
-    """A plane-parallel section of a uniaxial crystal, faces at z = 0 and z = d.
-
-    Arguments:
-        material: a `UniaxialMaterial` (e.g. ``tsjax.mineral("quartz")``).
-        thickness_um: d in µm (>= 0).
-        tilt_deg: angle t of the optic axis from the plate normal, degrees.
-        azimuth_deg: azimuth a of the optic axis from +x towards +y, degrees.
-
-    The optic axis is ``c = (sin t cos a, sin t sin a, cos t)``.
-    """
-
-    material: UniaxialMaterial
-    thickness_um: jax.Array = eqx.field(converter=as_float_array)
-    tilt_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
-    azimuth_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
-
-    def __check_init__(self):
-        if not isinstance(self.material, UniaxialMaterial):
-            raise ValueError(
-                f"material must be a UniaxialMaterial, got {type(self.material).__name__}"
-            )
-        check_finite("thickness_um", self.thickness_um, minimum=0.0)
-        check_finite("tilt_deg", self.tilt_deg)
-        check_finite("azimuth_deg", self.azimuth_deg)
-
-    def axis(self, stage_deg=0.0):
-        """The optic axis, (..., 3), with the stage turned by ``stage_deg``."""
-        return optic_axis(jnp.deg2rad(self.tilt_deg), jnp.deg2rad(self.azimuth_deg + stage_deg))
 
 
 def _isotropic_modeset(n, kx, ky):

@@ -8,7 +8,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
-from tqdm.auto import tqdm
+from tqdm import tqdm
 
 from . import _colour
 from ._interference_map import IntensityMap, InterferenceMap, PaperMap
@@ -103,8 +103,8 @@ def _cast(tree, dtype):
 
 
 @eqx.filter_jit
-def _trace_batch(state, scene, seeds, counter_base, offset, n_valid, sampler, imap, shape,
-                 n_bins, lo_nm, bin_width_nm, chunk, n_chunks, dtype):
+def _trace_batch(state, scene, lines_nm, seeds, counter_base, offset, n_valid, sampler, imap,
+                 shape, n_bins, lo_nm, bin_width_nm, chunk, n_chunks, dtype):
     h, w = shape
     n = h * w * n_bins
     tracer = scene.tracer()
@@ -117,6 +117,8 @@ def _trace_batch(state, scene, seeds, counter_base, offset, n_valid, sampler, im
         rays = sampler.generate(
             counter, local + offset, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype
         )
+        if lines_nm is not None:  # monochromatic light: one wavelength per "bin"
+            rays = rays._replace(wavelength_nm=lines_nm.at[rays.bin].get(mode="clip"))
         x, y, kx, ky, inside = scene.image_to_wave(rays.row, rays.col, rays.fx, rays.fy, shape)
         paths = tracer.paths(x, y, kx, ky, rays, inside)
         flat = (rays.row * w + rays.col) * n_bins + rays.bin
@@ -134,6 +136,7 @@ def render(
     sampler="mc",
     interference_map="intensity",
     wavelength_bins: int = 40,
+    wavelengths_nm=None,
     dtype=jnp.float32,
     chunk_size: int = 2**16,
     batch_size: int = 2**24,
@@ -148,11 +151,16 @@ def render(
             Quadrature sampler fixes its own count.
         key: a JAX PRNG key (``jax.random.key(0)`` or a legacy ``PRNGKey``); the same key
             gives the same image. Default ``jax.random.key(0)``.
-        sampler: ``"mc"`` (`MonteCarlo`, the paper's loop), ``"quadrature"``
-            (`Quadrature`, deterministic and smooth) or a `Sampler`.
+        sampler: ``"mc"`` (`MonteCarlo()`: random points and wavelengths, stratified over
+            pixels and bins; ``MonteCarlo(stratified=False)`` is the paper's loop
+            literally), ``"quadrature"`` (`Quadrature`, deterministic and smooth) or a
+            `Sampler`.
         interference_map: ``"intensity"`` (`IntensityMap`), ``"paper"`` (`PaperMap`) or an
             `InterferenceMap`.
-        wavelength_bins: L equal bins over 380–780 nm.
+        wavelength_bins: L equal bins over 380–780 nm of D65 white light.
+        wavelengths_nm: instead, monochromatic light: a list of L wavelengths in nm
+            (380–780), each rendered exactly (the spectrum axis holds them; the colour
+            weights them by D65 × CMF). ``bin_edges_nm`` then repeats the last line.
         dtype: float32 (default) or float64 (needs ``jax_enable_x64``).
         chunk_size: rays per step of the ray loop (a power of two); memory is bounded by
             it, whatever ``n_rays`` is.
@@ -180,8 +188,18 @@ def render(
     for name, v in (("chunk_size", chunk_size), ("batch_size", batch_size)):
         if int(v) != v or v < 1 or int(v) & (int(v) - 1) or v > 2**32:
             raise ValueError(f"{name} must be a power of two up to 2**32, got {v}")
-    edges = _colour.bin_edges(wavelength_bins)
-    n_bins = len(edges) - 1
+    if wavelengths_nm is None:
+        edges = _colour.bin_edges(wavelength_bins)
+        centres, weights, lines = 0.5 * (edges[1:] + edges[:-1]), _colour.bin_weights(edges), None
+    else:
+        centres = np.asarray(wavelengths_nm, dtype=float)
+        if centres.ndim > 1:
+            raise ValueError(f"wavelengths_nm must be a 1-D list of wavelengths, got {centres}")
+        centres = centres.reshape(-1)
+        weights = _colour.sample_weights(centres)  # checks the range
+        edges = np.concatenate([centres, centres[-1:]])
+        lines = jnp.asarray(centres, dtype)
+    n_bins = len(centres)
     n_pixels = h * w
     total = sampler.total_rays(n_rays, n_pixels, n_bins)
     if key is None:
@@ -206,16 +224,16 @@ def render(
         seeds = jax.random.bits(jax.random.fold_in(key, high), (4,), jnp.uint32)
         offset = jnp.int32(sampler.batch_offset(start, n_pixels, n_bins))
         state = _trace_batch(
-            state, scene, seeds, jnp.uint32(low), offset, jnp.int32(n_valid), sampler, imap,
+            state, scene, lines, seeds, jnp.uint32(low), offset, jnp.int32(n_valid), sampler, imap,
             (h, w), n_bins, lo_nm, bin_width_nm, chunk, math.ceil(n_valid / chunk), dtype,
         )
     counts = sampler.counts(total, n_pixels, n_bins)
     spectrum = imap.collect(state, n, counts).reshape(h, w, n_bins)
     return Image(
         spectrum=spectrum,
-        wavelengths_nm=jnp.asarray(0.5 * (edges[1:] + edges[:-1]), dtype),
+        wavelengths_nm=jnp.asarray(centres, dtype),
         bin_edges_nm=jnp.asarray(edges, dtype),
-        weights=jnp.asarray(_colour.bin_weights(edges), dtype),
+        weights=jnp.asarray(weights, dtype),
         n_rays=total,
         map_nbytes=imap.nbytes(n, chunk, sampler.contiguous, dtype),
     )

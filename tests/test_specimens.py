@@ -1,0 +1,83 @@
+"""Specimens beyond a uniform plate: the wedge, and monochromatic light."""
+
+import numpy as np
+import pytest
+
+import tsjax
+
+CALCITE = tsjax.mineral("calcite")
+QUARTZ = tsjax.mineral("quartz")
+
+
+@pytest.mark.parametrize("lam", [486.1, 589.3, 656.3])
+def test_wedge_fringe_spacing(lam):
+    """Dark fringes of a wedge between crossed polars lie at |Δn| d = mλ, spaced
+    λ / (|Δn| tan α)."""
+    alpha, width = 3.0, 400.0
+    wedge = tsjax.Wedge(CALCITE, alpha, thickness_um=0.0, tilt_deg=90.0, azimuth_deg=45.0)
+    scope = tsjax.Microscope(wedge, field_of_view_um=width, model="projection")
+    w = 800
+    img = tsjax.render(scope, shape=(1, w), sampler=tsjax.Quadrature(samples_per_bin=1),
+                       wavelengths_nm=[lam])
+    t = np.asarray(img.spectrum[0, :, 0], dtype=float)
+    x = (np.arange(w) + 0.5) * width / w
+    dn = abs(float(CALCITE.birefringence(lam)))
+    spacing = lam * 1e-3 / (dn * np.tan(np.deg2rad(alpha)))
+    # closed form: sin²(π Δn d(x) / λ); minima at x_m = m · spacing
+    np.testing.assert_allclose(t, np.sin(np.pi * dn * x * np.tan(np.deg2rad(alpha)) * 1e3
+                                         / lam) ** 2, atol=1e-4)
+    minima = [i for i in range(1, w - 1) if t[i] < t[i - 1] and t[i] <= t[i + 1] and t[i] < 0.05]
+    measured = np.diff(x[minima])
+    np.testing.assert_allclose(measured, spacing, atol=width / w)
+    assert len(minima) >= 3
+
+
+def test_quartz_wedge_runs_through_the_michel_levy_colours():
+    """Orthoscopic quartz wedge in white light: its colours along x are the Michel-Lévy
+    colours of Γ(x) = Δn d(x) (dispersion aside)."""
+    wedge = tsjax.Wedge(QUARTZ, 2.0, 0.0, 90.0, 45.0)
+    width = 2000.0
+    scope = tsjax.Microscope(wedge, field_of_view_um=width, model="projection")
+    img = tsjax.render(scope, shape=(1, 64), sampler=tsjax.Quadrature(samples_per_bin=2))
+    x = (np.arange(64) + 0.5) * width / 64
+    gamma = float(QUARTZ.birefringence(589.3)) * x * np.tan(np.deg2rad(2.0)) * 1e3
+    ref = np.asarray(tsjax.michel_levy(gamma, dispersion=QUARTZ))
+    np.testing.assert_allclose(np.asarray(img.srgb[0]), ref, atol=0.03)
+
+
+def test_conoscope_looks_through_the_centre_of_a_wedge():
+    wedge = tsjax.Wedge(CALCITE, 1.0, 5.0, 0.0)
+    fov = 600.0
+    d_centre = 5.0 + fov / 2 * np.tan(np.deg2rad(1.0))
+    q = tsjax.Quadrature(samples_per_bin=1)
+    a = tsjax.render(tsjax.Microscope(wedge, mode="conoscopic", field_of_view_um=fov),
+                     shape=(8, 8), sampler=q, wavelength_bins=8)
+    b = tsjax.render(tsjax.Microscope(tsjax.Plate(CALCITE, d_centre, 0.0), mode="conoscopic"),
+                     shape=(8, 8), sampler=q, wavelength_bins=8)
+    np.testing.assert_allclose(a.spectrum, b.spectrum, atol=2e-5)
+
+
+def test_monochromatic_render_matches_plane_waves():
+    plate = tsjax.Plate(QUARTZ, 40.0, 60.0, 20.0)
+    lines = [435.8, 546.1, 632.8]
+    img = tsjax.render(tsjax.Microscope(plate), shape=(2, 2), n_rays=30_000,
+                       wavelengths_nm=lines)
+    ref = np.asarray(tsjax.plane_wave_transmittance(plate, np.array(lines)))
+    np.testing.assert_allclose(img.spectrum, np.broadcast_to(ref, (2, 2, 3)), atol=2e-5)
+    np.testing.assert_allclose(img.wavelengths_nm, lines, rtol=1e-6)
+    # unit transmittance at every line has Y = 1
+    np.testing.assert_allclose(np.asarray(img.weights)[:, 1].sum(), 1.0, rtol=1e-6)
+
+
+def test_bad_specimens_and_wavelengths():
+    with pytest.raises(ValueError, match="angle_deg"):
+        tsjax.Wedge(QUARTZ, 95.0)
+    with pytest.raises(ValueError, match="angle_deg"):
+        tsjax.Wedge(QUARTZ, -1.0)
+    with pytest.raises(ValueError, match="thickness_um"):
+        tsjax.Wedge(QUARTZ, 2.0, thickness_um=-3.0)
+    scope = tsjax.Microscope(tsjax.Plate(QUARTZ, 30.0))
+    with pytest.raises(ValueError, match="wavelengths_nm"):
+        tsjax.render(scope, wavelengths_nm=[300.0])
+    with pytest.raises(ValueError, match="wavelengths_nm"):
+        tsjax.render(scope, wavelengths_nm=[[500.0]])
