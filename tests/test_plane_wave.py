@@ -8,7 +8,13 @@ from helpers import ATOL, cast, e_index_normal, random_plates
 
 import tsjax
 from tsjax._interface import ModeSet, reflection, transmission
-from tsjax._plate import normal_incidence_amplitudes, normal_incidence_projections, slab_amplitudes
+from tsjax._jones import coherent_intensity
+from tsjax._plate import (
+    normal_incidence_amplitudes,
+    normal_incidence_projections,
+    paths_through,
+    slab_amplitudes,
+)
 from tsjax._uniaxial import (
     isotropic_kz,
     isotropic_modes,
@@ -249,16 +255,22 @@ def test_normal_incidence_fast_path_matches_general_solution(model):
     n_o, n_e = rng.uniform(1.4, 2.0, n), rng.uniform(1.4, 2.0, n)
     tilt = rng.uniform(0, np.pi, n)
     tilt[:5] = 0.0  # the axis along the normal
-    axis = optic_axis(tilt, rng.uniform(-np.pi, np.pi, n))
+    azimuth = rng.uniform(-np.pi, np.pi, n)
+    axis = optic_axis(tilt, azimuth)
     pol, ana = rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi, np.pi, n)
     n_in, n_out = rng.uniform(1.0, 1.6, n), rng.uniform(1.0, 1.6, n)
+    d, lam = rng.uniform(0, 100, n), rng.uniform(380, 780, n)
     zero = np.zeros(n)
-    amp, kz_o, dkz = slab_amplitudes(n_o, n_e, axis, zero, zero, pol, ana, n_in, n_out, model)
-    p_o, p_e = normal_incidence_projections(axis, pol, ana)
-    amp2, kz_o2, dkz2 = normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model)
-    np.testing.assert_allclose(kz_o2, kz_o, rtol=1e-14)
-    np.testing.assert_allclose(dkz2, dkz, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(amp2, amp, atol=1e-12)
+    general = slab_amplitudes(n_o, n_e, axis, zero, zero, pol, ana, n_in, n_out, model)
+    p_o, p_e = normal_incidence_projections(azimuth, pol, ana)
+    closed = normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model)
+    np.testing.assert_allclose(closed[1], general[1], rtol=1e-14)
+    np.testing.assert_allclose(closed[2], general[2], rtol=1e-12, atol=1e-15)
+    # the mode amplitudes themselves (where the axis is not along the normal) ...
+    np.testing.assert_allclose(closed[0][5:], general[0][5:], atol=1e-12)
+    # ... and the transmittance everywhere
+    t = [coherent_intensity(paths_through(*x, d, lam)) for x in (closed, general)]
+    np.testing.assert_allclose(t[0], t[1], atol=1e-12)
 
 
 def test_zero_retardation_is_black_between_crossed_polars():

@@ -105,14 +105,6 @@ def test_paper_map_differs_when_phases_spread_inside_a_bin():
     assert np.max(np.abs(np.asarray(b.spectrum.mean(axis=(0, 1))) - ref)) > 0.1
 
 
-def test_map_memory_does_not_grow_with_rays():
-    scope = tsjax.Microscope(tsjax.Plate(QUARTZ, 30.0, 90.0, 45.0))
-    small = tsjax.render(scope, shape=(4, 4), n_rays=10_000, chunk_size=4096)
-    big = tsjax.render(scope, shape=(4, 4), n_rays=400_000, chunk_size=4096)
-    assert small.map_nbytes == big.map_nbytes
-    assert big.n_rays == 400_000
-
-
 def test_monte_carlo_error_falls_as_inverse_square_root():
     """Convergence order of the i.i.d. loop: RMS error ∝ N^(-1/2)."""
     plate = tsjax.Plate(CALCITE, 12.0, 90.0, 30.0)

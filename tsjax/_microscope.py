@@ -5,8 +5,10 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ._checks import as_float_array, check_finite
+from ._colour import SPECTRAL_RANGE_NM
 from ._jones import Paths
 from ._plate import (
     check_model,
@@ -69,22 +71,39 @@ class Microscope(eqx.Module):
         check_finite("n_out", self.n_out, minimum=1.0)
         check_finite("field_of_view_um", self.field_of_view_um, minimum=1e-9)
         check_finite("na", self.na, minimum=0.0)
-        if not any(isinstance(v, jax.core.Tracer) for v in (self.na, self.n_in, self.n_out)):
-            if self.na >= min(self.n_in, self.n_out):
+        if self.mode == "conoscopic" and not any(
+            isinstance(v, jax.core.Tracer) for v in jax.tree.leaves(self)
+        ):
+            lam = np.linspace(*SPECTRAL_RANGE_NM, 81)
+            material = self.specimen.material
+            n_min = min(float(self.n_in), float(self.n_out),
+                        float(np.min(material.n_o(lam))), float(np.min(material.n_e(lam))))
+            if not self.na < n_min:
                 raise ValueError(
-                    f"na must be below min(n_in, n_out) = {min(self.n_in, self.n_out)}, "
-                    f"got {self.na}"
+                    f"na must be below every index on the light's path (n_in, n_out and "
+                    f"the crystal's n_o, n_e over 380–780 nm): min {n_min:.4f}, got {self.na}"
                 )
+
+    def _to_specimen(self, x_um, y_um, shape):
+        """A point of the field of view in the specimen's own frame: the stage turns the
+        specimen by ``stage_deg`` about the centre of the field."""
+        h, w = shape
+        cx = self.field_of_view_um / 2
+        cy = cx * (h / w)
+        c, s = jnp.cos(jnp.deg2rad(self.stage_deg)), jnp.sin(jnp.deg2rad(self.stage_deg))
+        dx, dy = x_um - cx, y_um - cy
+        return cx + c * dx + s * dy, cy - s * dx + c * dy
 
     def image_to_wave(self, row, col, fx, fy, shape):
         """Image point (pixel ``row``, ``col`` plus offsets in [0, 1)) → specimen point and
         wave: ``(x_um, y_um, kx, ky, inside)``, all (R,).
 
         Orthoscopic: ``x = (col + fx) · p``, ``y = (H − row − fy) · p`` with the pixel size
-        ``p = field_of_view_um / W``, and ``kx = ky = 0``. Conoscopic: ``u = (2(col + fx) −
+        ``p = field_of_view_um / W`` (turned into the specimen's frame when the stage is
+        turned), and ``kx = ky = 0``. Conoscopic: ``u = (2(col + fx) −
         W) / min(H, W)``, ``v = (H − 2(row + fy)) / min(H, W)``, ``(kx, ky) = na · (u, v)``;
-        points with u² + v² > 1 lie outside the aperture (``inside`` false, black); the
-        conoscope looks through the centre of the field of view.
+        pixels whose centre has u² + v² > 1 lie outside the aperture (``inside`` false,
+        black); the conoscope looks through the centre of the field of view.
         """
         h, w = shape
         dtype = fx.dtype
@@ -93,11 +112,15 @@ class Microscope(eqx.Module):
         if self.mode == "orthoscopic":
             pixel = self.field_of_view_um / w
             zero = jnp.zeros_like(fx)
-            return xs * pixel, (h - ys) * pixel, zero, zero, jnp.ones_like(fx, dtype=bool)
+            x, y = self._to_specimen(xs * pixel, (h - ys) * pixel, shape)
+            return x, y, zero, zero, jnp.ones_like(fx, dtype=bool)
         m = min(h, w)
         u = (2 * xs - w) / m
         v = (h - 2 * ys) / m
-        inside = u * u + v * v <= 1
+        # a pixel is inside the aperture when its centre is; it averages its directions
+        uc = (2 * col.astype(dtype) + 1 - w) / m
+        vc = (h - 2 * row.astype(dtype) - 1) / m
+        inside = uc * uc + vc * vc <= 1
         kx = jnp.where(inside, self.na * u, 0)
         ky = jnp.where(inside, self.na * v, 0)
         centre = jnp.zeros_like(fx) + self.field_of_view_um / 2
@@ -136,7 +159,15 @@ class WaveTracer(Tracer):
 
     def paths(self, x_um, y_um, kx, ky, rays, inside):
         lam = rays.wavelength_nm
-        amp, kz_o, dkz = self.microscope._amplitudes(lam, kx, ky)
+        m = self.microscope
+        material = m.specimen.material
+        n_min = jnp.minimum(jnp.minimum(material.n_o(lam), material.n_e(lam)),
+                            jnp.minimum(m.n_in, m.n_out))
+        # an evanescent direction (NA above an index; excluded for concrete scenes by
+        # Microscope's check) carries no light rather than a NaN
+        inside = inside & (kx * kx + ky * ky < n_min * n_min)
+        kx, ky = jnp.where(inside, kx, 0), jnp.where(inside, ky, 0)
+        amp, kz_o, dkz = m._amplitudes(lam, kx, ky)
         amp = jnp.where(inside[..., None], amp, 0)
         d = self.microscope.specimen.thickness_at(x_um, y_um)
         return paths_through(amp, kz_o, dkz, d, lam)
@@ -154,9 +185,10 @@ class NormalIncidenceTracer(Tracer):
 
     @classmethod
     def build(cls, microscope: Microscope):
-        axis = microscope.specimen.axis(microscope.stage_deg)
+        specimen = microscope.specimen
         p_o, p_e = normal_incidence_projections(
-            axis, jnp.deg2rad(microscope.polarizer_deg), jnp.deg2rad(microscope.analyzer_deg)
+            jnp.deg2rad(specimen.azimuth_deg + microscope.stage_deg),
+            jnp.deg2rad(microscope.polarizer_deg), jnp.deg2rad(microscope.analyzer_deg),
         )
         return cls(microscope, p_o, p_e)
 

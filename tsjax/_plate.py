@@ -86,16 +86,16 @@ def slab_amplitudes(n_o, n_e, axis, kx, ky, polarizer_rad, analyzer_rad, n_in, n
     return jnp.stack([project(j_o), project(j_e)], axis=-1), kz_o, dkz
 
 
-def normal_incidence_projections(axis, polarizer_rad, analyzer_rad):
+def normal_incidence_projections(azimuth_rad, polarizer_rad, analyzer_rad):
     """``(P_o, P_e)`` with ``P_m = (a · v_m)(v_m · e)``: the projections of the polariser
-    ``e`` and the analyser ``a`` on the o and e vibration directions at normal incidence
-    (e along the optic axis' projection on the section, o perpendicular to it; x and y
-    when the axis is along the normal)."""
-    cx, cy = axis[..., 0], axis[..., 1]
-    ct2 = cx * cx + cy * cy
-    ok = ct2 > 0
-    inv = 1 / jnp.sqrt(jnp.where(ok, ct2, 1))
-    ex, ey = jnp.where(ok, cx * inv, 1), jnp.where(ok, cy * inv, 0)
+    ``e`` and the analyser ``a`` on the o and e vibration directions at normal incidence.
+
+    The e vibration lies along the optic axis' projection on the section, at the axis'
+    azimuth whatever its tilt (written with the azimuth, not the normalised projection,
+    so gradients stay finite as the tilt goes to 0); o is perpendicular to it. When the
+    axis is along the normal the retardation vanishes and the choice does not matter.
+    """
+    ex, ey = jnp.cos(azimuth_rad), jnp.sin(azimuth_rad)
     cp, sp = jnp.cos(polarizer_rad), jnp.sin(polarizer_rad)
     ca, sa = jnp.cos(analyzer_rad), jnp.sin(analyzer_rad)
     p_e = (ca * ex + sa * ey) * (cp * ex + sp * ey)
@@ -151,10 +151,12 @@ def slab_paths(n_o, n_e, axis, thickness_um, wavelength_nm, kx, ky, polarizer_ra
     return paths_through(amp, kz_o, dkz, thickness_um, wavelength_nm)
 
 
-def _validate_wave(wavelength_nm, kx, ky, n_in, n_out):
+def _validate_wave(wavelength_nm, kx, ky, n_in, n_out, polarizer_deg=0.0, analyzer_deg=0.0):
     check_finite("wavelength_nm", wavelength_nm, minimum=1e-9)
     check_finite("kx", kx)
     check_finite("ky", ky)
+    check_finite("polarizer_deg", polarizer_deg)
+    check_finite("analyzer_deg", analyzer_deg)
     check_finite("n_in", n_in, minimum=1.0)
     check_finite("n_out", n_out, minimum=1.0)
 
@@ -180,6 +182,11 @@ def _broadcast_plane_wave(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_
 def _evanescent_guard(value, kx, ky, n_in, n_out, n_o, n_e):
     k2 = kx * kx + ky * ky
     nmin = jnp.minimum(jnp.minimum(n_in, n_out), jnp.minimum(n_o, n_e))
+    value = eqx.error_if(
+        value, ~(n_o >= 1) | ~(n_e >= 1),
+        "wavelength_nm: the material's dispersion formula gives no physical index there "
+        "(n < 1 or NaN); see its valid_range_nm",
+    )
     return eqx.error_if(
         value, k2 >= nmin * nmin, "kx, ky: kx² + ky² must be below n² of every medium"
     )
@@ -227,7 +234,7 @@ def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polari
         ideal polariser). Parallel polars with no plate and no losses give 1.
     """
     check_model(model)
-    _validate_wave(wavelength_nm, kx, ky, n_in, n_out)
+    _validate_wave(wavelength_nm, kx, ky, n_in, n_out, polarizer_deg, analyzer_deg)
     lam, kx, ky, pol, ana, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
         plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out
     )

@@ -186,8 +186,8 @@ def render(
             "direction bins (φ, z to 0.01) would need ~10¹² bytes for 64 × 48 cells"
         )
     for name, v in (("chunk_size", chunk_size), ("batch_size", batch_size)):
-        if int(v) != v or v < 1 or int(v) & (int(v) - 1) or v > 2**32:
-            raise ValueError(f"{name} must be a power of two up to 2**32, got {v}")
+        if int(v) != v or v < 1 or int(v) & (int(v) - 1) or v > 2**30:
+            raise ValueError(f"{name} must be a power of two up to 2**30, got {v}")
     if wavelengths_nm is None:
         edges = _colour.bin_edges(wavelength_bins)
         centres, weights, lines = 0.5 * (edges[1:] + edges[:-1]), _colour.bin_weights(edges), None
@@ -201,6 +201,10 @@ def render(
         lines = jnp.asarray(centres, dtype)
     n_bins = len(centres)
     n_pixels = h * w
+    if n_pixels * n_bins > 2**30:
+        raise ValueError(
+            f"shape: {h} × {w} pixels × {n_bins} wavelengths is more than 2**30 map cells"
+        )
     total = sampler.total_rays(n_rays, n_pixels, n_bins)
     if key is None:
         key = jax.random.key(0)

@@ -96,6 +96,12 @@ class MonteCarlo(Sampler):
             return 16 * n_pixels * n_bins  # 16 rays per pixel and wavelength bin
         if int(n_rays) != n_rays or n_rays < 1:
             raise ValueError(f"n_rays must be a positive integer, got {n_rays}")
+        if self.stratified and n_rays < n_pixels * n_bins:
+            raise ValueError(
+                f"n_rays ({n_rays}) must be at least pixels × wavelength bins "
+                f"({n_pixels * n_bins}) for the stratified sampler, or some pixels get no "
+                "light; use MonteCarlo(stratified=False) for fewer rays"
+            )
         return int(n_rays)
 
     def counts(self, total, n_pixels, n_bins):

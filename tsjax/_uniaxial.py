@@ -50,14 +50,6 @@ def _cross(a, b):
     return jnp.stack([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx], axis=-1)
 
 
-def _normalize_or(v, fallback, scale2):
-    """`v / |v|`, or `fallback` where `|v|² ≤ eps² · scale2` (gradients stay finite)."""
-    n2 = _dot(v, v)
-    ok = n2 > _tiny(v) * scale2
-    unit = v / jnp.sqrt(jnp.where(ok, n2, 1))[..., None]
-    return jnp.where(ok[..., None], unit, fallback)
-
-
 def optic_axis(tilt_rad, azimuth_rad):
     """Unit optic axis `(sin t cos a, sin t sin a, cos t)`; shape (..., 3)."""
     st = jnp.sin(tilt_rad)
@@ -140,24 +132,36 @@ def isotropic_modes(n, kx, ky, kz):
     return e, h
 
 
+def _safe_unit(v):
+    """``v / |v|``, finite (and with finite gradients) where ``v`` vanishes."""
+    n2 = _dot(v, v)
+    ok = n2 > 0
+    return v / jnp.sqrt(jnp.where(ok, n2, 1))[..., None]
+
+
 def uniaxial_modes(n_o, axis, kx, ky, kz_o, kz_e):
     """Unit-amplitude o and e modes of a uniaxial medium; ``(E, H)``, each (..., 3, 2).
 
     The o field is along ``k_o × c``; the e field along ``c − (k_e·c) k_e / n_o²`` (the
-    direction for which ``D = εE`` is transverse). Along the optic axis both vanish and
-    the medium is isotropic for that wave: the o field falls back to s and the e field to
-    ``k̂_e × E_o``, so values and gradients stay finite there.
+    direction for which ``D = εE`` is transverse). Both vanish along the optic axis,
+    where the medium is isotropic for the wave, and near it they are dominated by
+    rounding. So within an angle ~sqrt(eps) of the axis (3e-4 rad in float32, 1.5e-8 in
+    float64) both modes switch *together* to the isotropic pair (s, k̂_e × s): the
+    retardation there is ~Δ·angle², so the switch changes T by far less than rounding,
+    and values and gradients stay finite.
     """
     cb, sb, _ = transverse_basis(kx, ky)
     s = _s_vector(cb, sb)
     k_o = _wave_vector(kx, ky, kz_o)
     k_e = _wave_vector(kx, ky, kz_e)
     no2 = n_o * n_o
-    e_o = _normalize_or(_cross(k_o, axis), s, no2)
+    u = _cross(k_o, axis)
+    eps = float(jnp.finfo(jnp.result_type(u)).eps)
+    isotropic = (_dot(u, u) <= eps * no2)[..., None]
     v_e = axis - (_dot(k_e, axis) / no2)[..., None] * k_e
-    k_e2 = _dot(k_e, k_e)
-    k_e_hat = k_e / jnp.sqrt(k_e2)[..., None]
-    e_e = _normalize_or(v_e, _normalize_or(_cross(k_e_hat, e_o), s, 1.0), 1.0)
+    k_e_hat = k_e / jnp.sqrt(_dot(k_e, k_e))[..., None]
+    e_o = jnp.where(isotropic, s, _safe_unit(u))
+    e_e = jnp.where(isotropic, _safe_unit(_cross(k_e_hat, s)), _safe_unit(v_e))
     e = jnp.stack([e_o, e_e], axis=-1)
     h = jnp.stack([_cross(k_o, e_o), _cross(k_e, e_e)], axis=-1)
     return e, h
