@@ -108,6 +108,7 @@ def _trace_batch(state, scene, lines_nm, seeds, counter_base, offset, n_valid, s
     h, w = shape
     n = h * w * n_bins
     tracer = scene.tracer()
+
     def body(i, state):
         local = i * chunk + jnp.arange(chunk, dtype=jnp.int32)
         # The global ray index mod 2³² is the random counter (batches, powers of two, never
