@@ -1,5 +1,7 @@
-"""Specimens beyond a uniform plate: the wedge, and monochromatic light."""
+"""Specimens beyond a uniform plate: the wedge, grain sections, monochromatic light."""
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -81,3 +83,93 @@ def test_bad_specimens_and_wavelengths():
         tsjax.render(scope, wavelengths_nm=[300.0])
     with pytest.raises(ValueError, match="wavelengths_nm"):
         tsjax.render(scope, wavelengths_nm=[[500.0]])
+
+
+def _halves(h=4, w=8):
+    labels = np.zeros((h, w), np.int32)
+    labels[:, w // 2:] = 1
+    return jnp.asarray(labels)
+
+
+def test_grain_section_matches_plates_grain_by_grain():
+    """Left half one grain, right half another (and another mineral): every pixel renders
+    as the plate of its grain."""
+    labels = _halves()
+    section = tsjax.GrainSection(labels, 800.0, tilt_deg=[90.0, 40.0], azimuth_deg=[30.0, -60.0],
+                                 grain_materials=(QUARTZ, CALCITE),
+                                 material_index=jnp.array([0, 1]), thickness_um=30.0)
+    q = tsjax.Quadrature(samples_per_bin=2)
+    kw = dict(shape=(4, 8), sampler=q, wavelength_bins=8)
+    img = tsjax.render(tsjax.Microscope(section, field_of_view_um=800.0), **kw)
+    left = tsjax.render(tsjax.Microscope(tsjax.Plate(QUARTZ, 30.0, 90.0, 30.0)), **kw)
+    right = tsjax.render(tsjax.Microscope(tsjax.Plate(CALCITE, 30.0, 40.0, -60.0)), **kw)
+    np.testing.assert_allclose(img.spectrum[:, :4], left.spectrum[:, :4], atol=1e-6)
+    np.testing.assert_allclose(img.spectrum[:, 4:], right.spectrum[:, 4:], atol=1e-6)
+
+
+def test_grain_section_thickness_map_and_stage():
+    labels = jnp.zeros((2, 2), jnp.int32)
+    thickness = jnp.array([[10.0, 20.0], [30.0, 40.0]])
+    section = tsjax.GrainSection(labels, 100.0, jnp.array([90.0]), jnp.array([45.0]),
+                                 (QUARTZ,), thickness_um=thickness)
+    img = tsjax.render(tsjax.Microscope(section, field_of_view_um=100.0), shape=(2, 2),
+                       sampler="quadrature", wavelength_bins=8)
+    for (i, j), d in np.ndenumerate(np.asarray(thickness)):
+        ref = tsjax.render(tsjax.Microscope(tsjax.Plate(QUARTZ, d, 90.0, 45.0)), shape=(1, 1),
+                           sampler="quadrature", wavelength_bins=8)
+        np.testing.assert_allclose(img.spectrum[i, j], ref.spectrum[0, 0], atol=1e-6)
+    # a quarter turn of the stage carries the map round the centre of the field
+    turned = tsjax.render(tsjax.Microscope(section, field_of_view_um=100.0, stage_deg=90.0),
+                          shape=(2, 2), sampler="quadrature", wavelength_bins=8)
+    np.testing.assert_allclose(np.rot90(np.asarray(img.spectrum), k=1), turned.spectrum,
+                               atol=1e-6)
+
+
+def test_grain_gradients_match_finite_differences():
+    labels = _halves(2, 2)
+
+    def loss(tilts):
+        section = tsjax.GrainSection(labels, 100.0, tilts, jnp.array([20.0, 70.0]), (QUARTZ,))
+        img = tsjax.render(tsjax.Microscope(section, field_of_view_um=100.0), shape=(2, 2),
+                           sampler=tsjax.Quadrature(samples_per_bin=1), wavelength_bins=8,
+                           dtype=jnp.float64)
+        return jnp.sum(img.lab**2) * 1e-4
+
+    t = jnp.array([60.0, 0.0])  # the second grain's axis along the normal
+    g = jax.grad(loss)(t)
+    assert np.all(np.isfinite(g))
+    h = 1e-5
+    fd = [(loss(t.at[i].add(h)) - loss(t.at[i].add(-h))) / (2 * h) for i in range(2)]
+    np.testing.assert_allclose(g, fd, rtol=1e-4, atol=1e-6)
+
+
+def test_voronoi_section():
+    section = tsjax.voronoi_section(QUARTZ, 200, 1000.0, jax.random.key(0), (64, 64))
+    labels = np.asarray(section.labels)
+    assert labels.shape == (64, 64) and len(np.unique(labels)) > 150
+    cos_t = np.cos(np.deg2rad(np.asarray(section.tilt_deg)))
+    assert abs(cos_t.mean()) < 0.15 and abs((cos_t**2).mean() - 1 / 3) < 0.08  # isotropic
+    fabric = tsjax.voronoi_section(CALCITE, 3, 100.0, jax.random.key(1), (8, 8),
+                                   c_axes=([0.0, 10.0, 20.0], [0.0, 0.0, 0.0]))
+    np.testing.assert_allclose(fabric.tilt_deg, [0.0, 10.0, 20.0])
+    img = tsjax.render(tsjax.Microscope(section, field_of_view_um=1000.0), shape=(16, 16),
+                       n_rays=200_000)
+    assert np.all(np.isfinite(img.srgb)) and float(img.srgb.std()) > 0.02
+
+
+def test_bad_grain_sections():
+    labels = _halves(2, 2)
+    with pytest.raises(ValueError, match="labels"):
+        tsjax.GrainSection(labels + 5, 100.0, jnp.array([0.0, 0.0]), jnp.array([0.0, 0.0]),
+                           (QUARTZ,))
+    with pytest.raises(ValueError, match="labels"):
+        tsjax.GrainSection(np.zeros((2, 2)), 100.0, jnp.array([0.0]), jnp.array([0.0]),
+                           (QUARTZ,))
+    with pytest.raises(ValueError, match="material_index"):
+        tsjax.GrainSection(labels, 100.0, jnp.array([0.0, 0.0]), jnp.array([0.0, 0.0]),
+                           (QUARTZ, CALCITE))
+    with pytest.raises(ValueError, match="thickness_um"):
+        tsjax.GrainSection(labels, 100.0, jnp.array([0.0, 0.0]), jnp.array([0.0, 0.0]),
+                           (QUARTZ,), thickness_um=jnp.ones((3, 3)))
+    with pytest.raises(ValueError, match="n_grains"):
+        tsjax.voronoi_section(QUARTZ, 0, 100.0, jax.random.key(0))

@@ -23,7 +23,7 @@ from ._minerals import mineral, minerals
 from ._plate import jones_matrix, plane_wave_transmittance
 from ._render import Image, render
 from ._sampler import MonteCarlo, Quadrature, Sampler
-from ._specimen import Plate, Specimen, Wedge
+from ._specimen import GrainSection, Plate, Specimen, Wedge, voronoi_section
 
 __all__ = [
     "data",
@@ -57,6 +57,8 @@ __all__ = [
     "Plate",
     "Specimen",
     "Wedge",
+    "GrainSection",
+    "voronoi_section",
     "jones_matrix",
     "plane_wave_transmittance",
     "Image",

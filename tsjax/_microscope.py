@@ -18,6 +18,7 @@ from ._plate import (
     slab_amplitudes,
 )
 from ._specimen import Specimen
+from ._uniaxial import optic_axis
 
 __all__ = ["Microscope", "MODES", "Tracer", "WaveTracer", "NormalIncidenceTracer"]
 
@@ -30,7 +31,7 @@ class Microscope(eqx.Module):
     """A transmitted-light polarising microscope with an ideal polariser and analyser.
 
     Arguments:
-        specimen: what is looked at (a `Plate` or a `Wedge`).
+        specimen: what is looked at (a `Plate`, a `Wedge`, a `GrainSection`).
         mode: ``"orthoscopic"`` (parallel light along the normal; each pixel a point of
             the specimen) or ``"conoscopic"`` (an ideal aplanatic conoscope: each pixel a
             direction, ``(kx, ky) = na · (u, v)``, see `Microscope.image_to_wave`).
@@ -60,7 +61,8 @@ class Microscope(eqx.Module):
     def __check_init__(self):
         if not isinstance(self.specimen, Specimen):
             raise ValueError(
-                f"specimen must be a Plate or a Wedge, got {type(self.specimen).__name__}"
+                f"specimen must be a Specimen (Plate, Wedge, GrainSection), got "
+                f"{type(self.specimen).__name__}"
             )
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
@@ -75,9 +77,9 @@ class Microscope(eqx.Module):
             isinstance(v, jax.core.Tracer) for v in jax.tree.leaves(self)
         ):
             lam = np.linspace(*SPECTRAL_RANGE_NM, 81)
-            material = self.specimen.material
-            n_min = min(float(self.n_in), float(self.n_out),
-                        float(np.min(material.n_o(lam))), float(np.min(material.n_e(lam))))
+            n_min = min([float(self.n_in), float(self.n_out)] + [
+                float(np.min(f(lam))) for m in self.specimen.materials() for f in (m.n_o, m.n_e)
+            ])
             if not self.na < n_min:
                 raise ValueError(
                     f"na must be below every index on the light's path (n_in, n_out and "
@@ -126,22 +128,10 @@ class Microscope(eqx.Module):
         centre = jnp.zeros_like(fx) + self.field_of_view_um / 2
         return centre, centre * (h / w), kx, ky, inside
 
-    def _amplitudes(self, wavelength_nm, kx, ky):
-        """Per-wave amplitudes and k_z of the specimen's paths (see `slab_amplitudes`)."""
-        plate = self.specimen
-        shape = wavelength_nm.shape
-        b = lambda v: jnp.broadcast_to(v, shape)
-        return slab_amplitudes(
-            plate.material.n_o(wavelength_nm), plate.material.n_e(wavelength_nm),
-            jnp.broadcast_to(plate.axis(self.stage_deg), shape + (3,)), b(kx), b(ky),
-            b(jnp.deg2rad(self.polarizer_deg)), b(jnp.deg2rad(self.analyzer_deg)),
-            b(self.n_in), b(self.n_out), self.model,
-        )
-
     def tracer(self) -> Tracer:
         """The per-ray physics for this microscope, prepared for one render."""
         if self.mode == "orthoscopic":
-            return NormalIncidenceTracer.build(self)
+            return NormalIncidenceTracer(self)
         return WaveTracer(self)
 
 
@@ -158,47 +148,44 @@ class WaveTracer(Tracer):
     microscope: Microscope
 
     def paths(self, x_um, y_um, kx, ky, rays, inside):
-        lam = rays.wavelength_nm
         m = self.microscope
-        material = m.specimen.material
-        n_min = jnp.minimum(jnp.minimum(material.n_o(lam), material.n_e(lam)),
-                            jnp.minimum(m.n_in, m.n_out))
+        lam = rays.wavelength_nm
+        local = m.specimen.local(x_um, y_um, lam)
+        n_min = jnp.minimum(jnp.minimum(local.n_o, local.n_e), jnp.minimum(m.n_in, m.n_out))
         # an evanescent direction (NA above an index; excluded for concrete scenes by
         # Microscope's check) carries no light rather than a NaN
         inside = inside & (kx * kx + ky * ky < n_min * n_min)
         kx, ky = jnp.where(inside, kx, 0), jnp.where(inside, ky, 0)
-        amp, kz_o, dkz = m._amplitudes(lam, kx, ky)
+        b = lambda v: jnp.broadcast_to(v, lam.shape)
+        axis = optic_axis(jnp.deg2rad(b(local.tilt_deg)),
+                          jnp.deg2rad(b(local.azimuth_deg + m.stage_deg)))
+        amp, kz_o, dkz = slab_amplitudes(
+            b(local.n_o), b(local.n_e), axis, kx, ky, b(jnp.deg2rad(m.polarizer_deg)),
+            b(jnp.deg2rad(m.analyzer_deg)), b(m.n_in), b(m.n_out), m.model,
+        )
         amp = jnp.where(inside[..., None], amp, 0)
-        d = self.microscope.specimen.thickness_at(x_um, y_um)
-        return paths_through(amp, kz_o, dkz, d, lam)
+        return paths_through(amp, kz_o, dkz, local.thickness_um, lam)
 
 
 class NormalIncidenceTracer(Tracer):
     """Orthoscopy: every ray travels along the normal, so the closed normal-incidence form
-    of the slab's amplitudes applies (`normal_incidence_amplitudes`); the polariser and
-    analyser projections are computed once per render and only the dispersion, the
-    Fresnel factors and the phase are evaluated per ray."""
+    of the slab's amplitudes applies (`normal_incidence_amplitudes`). For a single crystal
+    the orientation is a scalar and its projections cost nothing per ray; only the
+    dispersion, the Fresnel factors and the phase are evaluated for every ray."""
 
     microscope: Microscope
-    p_o: jax.Array
-    p_e: jax.Array
-
-    @classmethod
-    def build(cls, microscope: Microscope):
-        specimen = microscope.specimen
-        p_o, p_e = normal_incidence_projections(
-            jnp.deg2rad(specimen.azimuth_deg + microscope.stage_deg),
-            jnp.deg2rad(microscope.polarizer_deg), jnp.deg2rad(microscope.analyzer_deg),
-        )
-        return cls(microscope, p_o, p_e)
 
     def paths(self, x_um, y_um, kx, ky, rays, inside):
         del kx, ky, inside  # the same wave everywhere, all inside
         m = self.microscope
-        plate = m.specimen
         lam = rays.wavelength_nm
-        amp, kz_o, dkz = normal_incidence_amplitudes(
-            plate.material.n_o(lam), plate.material.n_e(lam),
-            plate.axis(m.stage_deg), self.p_o, self.p_e, m.n_in, m.n_out, m.model,
+        local = m.specimen.local(x_um, y_um, lam)
+        azimuth = jnp.deg2rad(local.azimuth_deg + m.stage_deg)
+        p_o, p_e = normal_incidence_projections(
+            azimuth, jnp.deg2rad(m.polarizer_deg), jnp.deg2rad(m.analyzer_deg)
         )
-        return paths_through(amp, kz_o, dkz, plate.thickness_at(x_um, y_um), lam)
+        axis = optic_axis(jnp.deg2rad(local.tilt_deg), azimuth)
+        amp, kz_o, dkz = normal_incidence_amplitudes(
+            local.n_o, local.n_e, axis, p_o, p_e, m.n_in, m.n_out, m.model
+        )
+        return paths_through(amp, kz_o, dkz, local.thickness_um, lam)

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ._checks import as_float_array, check_finite
 from ._material import UniaxialMaterial
 from ._uniaxial import optic_axis
 
-__all__ = ["Specimen", "Plate", "Wedge"]
+__all__ = ["Specimen", "Local", "Plate", "Wedge", "GrainSection", "voronoi_section"]
 
 
 def _check_crystal(specimen) -> None:
@@ -23,22 +26,43 @@ def _check_crystal(specimen) -> None:
     check_finite("azimuth_deg", specimen.azimuth_deg)
 
 
-class Specimen(eqx.Module):
-    """Abstract section of one uniaxial crystal: a material, an optic axis
-    ``c = (sin t cos a, sin t sin a, cos t)`` and a thickness that may vary across it."""
+class Local(NamedTuple):
+    """What a ray meets at one point of a specimen (arrays broadcastable to the rays):
+    indices at its wavelength, the optic axis' tilt and azimuth (degrees), the thickness
+    (µm)."""
 
-    def axis(self, stage_deg=0.0):
-        """The optic axis (..., 3) with the stage turned by ``stage_deg`` (degrees)."""
+    n_o: jax.Array
+    n_e: jax.Array
+    tilt_deg: jax.Array
+    azimuth_deg: jax.Array
+    thickness_um: jax.Array
+
+
+class Specimen(eqx.Module):
+    """Abstract section of uniaxial crystal: at every point a material, an optic axis
+    ``c = (sin t cos a, sin t sin a, cos t)`` and a thickness.
+
+    Points are in µm, x = 0 at the left edge of the field of view, +y up, in the
+    specimen's own frame (the microscope turns them with the stage)."""
+
+    def local(self, x_um, y_um, wavelength_nm) -> Local:
+        """The `Local` description at the points (x_um, y_um) for rays of wavelength_nm."""
         raise NotImplementedError
 
-    def thickness_at(self, x_um, y_um):
-        """Thickness in µm at the specimen point (x_um, y_um); x = 0 at the left edge of the
-        field of view, +y up."""
+    def materials(self) -> tuple[UniaxialMaterial, ...]:
+        """The materials the specimen is made of."""
         raise NotImplementedError
 
 
 def _axis(tilt_deg, azimuth_deg, stage_deg):
     return optic_axis(jnp.deg2rad(tilt_deg), jnp.deg2rad(azimuth_deg + stage_deg))
+
+
+def _cell_index(coordinate_um, extent_um, n):
+    """Index of the cell of an n-cell grid over [0, extent) holding the coordinate (the
+    edges of the field clamp to the border cells)."""
+    i = jnp.floor(coordinate_um * (n / extent_um)).astype(jnp.int32)
+    return jnp.clip(i, 0, n - 1)
 
 
 class Plate(Specimen):
@@ -60,10 +84,16 @@ class Plate(Specimen):
         _check_crystal(self)
 
     def axis(self, stage_deg=0.0):
+        """The optic axis (..., 3) with the stage turned by ``stage_deg`` (degrees)."""
         return _axis(self.tilt_deg, self.azimuth_deg, stage_deg)
 
-    def thickness_at(self, x_um, y_um):
-        return jnp.broadcast_to(self.thickness_um, jnp.shape(x_um)).astype(jnp.result_type(x_um))
+    def local(self, x_um, y_um, wavelength_nm):
+        del x_um, y_um
+        return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
+                     self.tilt_deg, self.azimuth_deg, self.thickness_um)
+
+    def materials(self):
+        return (self.material,)
 
 
 class Wedge(Specimen):
@@ -92,9 +122,122 @@ class Wedge(Specimen):
         if not isinstance(self.angle_deg, jax.core.Tracer) and self.angle_deg >= 90:
             raise ValueError(f"angle_deg must be below 90, got {self.angle_deg}")
 
-    def axis(self, stage_deg=0.0):
-        return _axis(self.tilt_deg, self.azimuth_deg, stage_deg)
-
-    def thickness_at(self, x_um, y_um):
+    def local(self, x_um, y_um, wavelength_nm):
         del y_um
-        return self.thickness_um + x_um * jnp.tan(jnp.deg2rad(self.angle_deg))
+        d = self.thickness_um + x_um * jnp.tan(jnp.deg2rad(self.angle_deg))
+        return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
+                     self.tilt_deg, self.azimuth_deg, d)
+
+    def materials(self):
+        return (self.material,)
+
+
+class GrainSection(Specimen):
+    """A polycrystalline section: a label image of grains over the field of view, each grain
+    with its own material and optic axis, and a thickness (uniform or a map).
+
+    Arguments:
+        labels: (h, w) integer grain index of each cell of a grid over the field of view
+            (row 0 at the top, +y up), independent of the rendered image's resolution.
+        width_um: the width of that grid in µm (its height follows from its aspect).
+        tilt_deg, azimuth_deg: (G,) optic axis of each grain, degrees.
+        grain_materials: a tuple of `UniaxialMaterial`s (one mineral, or several).
+        material_index: (G,) which of them each grain is made of (needed for several).
+        thickness_um: a scalar, or an (h, w) map over the same grid, in µm.
+    """
+
+    labels: jax.Array
+    width_um: jax.Array = eqx.field(converter=as_float_array)
+    tilt_deg: jax.Array = eqx.field(converter=as_float_array)
+    azimuth_deg: jax.Array = eqx.field(converter=as_float_array)
+    grain_materials: tuple = eqx.field(default=())
+    material_index: jax.Array | None = None
+    thickness_um: jax.Array = eqx.field(converter=as_float_array, default=30.0)
+
+    def __check_init__(self):
+        labels = self.labels
+        if not isinstance(labels, jax.Array) or labels.ndim != 2 or not jnp.issubdtype(
+            labels.dtype, jnp.integer
+        ):
+            raise ValueError("labels must be a 2-D integer array of grain indices")
+        g = self.tilt_deg.shape
+        if self.tilt_deg.ndim != 1 or self.azimuth_deg.shape != g:
+            raise ValueError("tilt_deg and azimuth_deg must be 1-D arrays, one per grain")
+        if not self.grain_materials or not all(
+            isinstance(m, UniaxialMaterial) for m in self.grain_materials
+        ):
+            raise ValueError("grain_materials must be a non-empty tuple of UniaxialMaterial")
+        if len(self.grain_materials) > 1 and (
+            self.material_index is None or self.material_index.shape != g
+        ):
+            raise ValueError("material_index must give one of grain_materials per grain")
+        if self.thickness_um.ndim not in (0, 2) or (
+            self.thickness_um.ndim == 2 and self.thickness_um.shape != labels.shape
+        ):
+            raise ValueError("thickness_um must be a scalar or a map of the labels' shape")
+        check_finite("width_um", self.width_um, minimum=1e-9)
+        check_finite("tilt_deg", self.tilt_deg)
+        check_finite("azimuth_deg", self.azimuth_deg)
+        check_finite("thickness_um", self.thickness_um, minimum=0.0)
+        if not isinstance(labels, jax.core.Tracer):
+            lo, hi = int(labels.min()), int(labels.max())
+            if lo < 0 or hi >= g[0]:
+                raise ValueError(f"labels must index the {g[0]} grains, got {lo}..{hi}")
+
+    def local(self, x_um, y_um, wavelength_nm):
+        h, w = self.labels.shape
+        height = self.width_um * (h / w)
+        col = _cell_index(x_um, self.width_um, w)
+        row = _cell_index(height - y_um, height, h)
+        grain = self.labels[row, col]
+        if len(self.grain_materials) == 1:
+            m = self.grain_materials[0]
+            n_o, n_e = m.n_o(wavelength_nm), m.n_e(wavelength_nm)
+        else:
+            which = self.material_index[grain]
+            n_o = jnp.choose(which, [m.n_o(wavelength_nm) for m in self.grain_materials],
+                             mode="clip")
+            n_e = jnp.choose(which, [m.n_e(wavelength_nm) for m in self.grain_materials],
+                             mode="clip")
+        d = self.thickness_um if self.thickness_um.ndim == 0 else self.thickness_um[row, col]
+        return Local(n_o, n_e, self.tilt_deg[grain], self.azimuth_deg[grain], d)
+
+    def materials(self):
+        return tuple(self.grain_materials)
+
+
+def voronoi_section(material, n_grains, width_um, key, labels_shape=(256, 256),
+                    thickness_um=30.0, c_axes="random"):
+    """A Voronoi grain section of one mineral (a quartzite, a marble).
+
+    Arguments:
+        material: the `UniaxialMaterial` of every grain.
+        n_grains: the number of grains.
+        width_um: the width of the section's field in µm.
+        key: a JAX PRNG key (grain centres, and random c-axes).
+        labels_shape: (h, w) of the label grid.
+        thickness_um: the section's thickness.
+        c_axes: ``"random"`` (uniform on the sphere) or ``(tilt_deg, azimuth_deg)`` arrays
+            of length n_grains (a prescribed fabric).
+    """
+    if int(n_grains) != n_grains or n_grains < 1:
+        raise ValueError(f"n_grains must be a positive integer, got {n_grains}")
+    h, w = (int(v) for v in labels_shape)
+    k_seeds, k_axes = jax.random.split(key)
+    seeds = np.asarray(jax.random.uniform(k_seeds, (int(n_grains), 2)))
+    yy, xx = np.mgrid[0:h, 0:w]
+    pts = np.stack([(xx + 0.5) / w, (yy + 0.5) / h * (h / w)], -1).reshape(-1, 1, 2)
+    centres = seeds * np.array([1.0, h / w])
+    labels = np.argmin(((pts - centres[None]) ** 2).sum(-1), axis=-1).reshape(h, w)
+    if isinstance(c_axes, str):
+        if c_axes != "random":
+            raise ValueError(f"c_axes must be 'random' or (tilt_deg, azimuth_deg), got {c_axes}")
+        u = jax.random.uniform(k_axes, (int(n_grains), 2))
+        tilt = jnp.rad2deg(jnp.arccos(1 - 2 * u[:, 0]))
+        azimuth = 360.0 * u[:, 1] - 180.0
+    else:
+        tilt, azimuth = (as_float_array(v) for v in c_axes)
+        if tilt.shape != (n_grains,) or azimuth.shape != (n_grains,):
+            raise ValueError("c_axes must give one (tilt_deg, azimuth_deg) per grain")
+    return GrainSection(jnp.asarray(labels, jnp.int32), width_um, tilt, azimuth, (material,),
+                        None, thickness_um)
