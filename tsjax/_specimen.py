@@ -144,6 +144,9 @@ class GrainSection(Specimen):
         grain_materials: a tuple of `UniaxialMaterial`s (one mineral, or several).
         material_index: (G,) which of them each grain is made of (needed for several).
         thickness_um: a scalar, or an (h, w) map over the same grid, in µm.
+
+    Points beyond the grid (the corners of a field turned by the stage) take the nearest
+    border cell.
     """
 
     labels: jax.Array

@@ -1,0 +1,52 @@
+"""Polycrystalline thin sections under crossed polars: a quartzite and a marble.
+
+    python examples/thin_sections.py [--output docs/thin_sections.png]
+
+Voronoi grain sections, 30 µm thick, 2 mm across, c-axes uniform on the sphere, rendered
+orthoscopically with the default Monte Carlo sampler, at two stage angles (grains go
+extinct and light up as the stage turns).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+import matplotlib
+
+matplotlib.use("Agg")
+from matplotlib.figure import Figure  # noqa: E402
+
+import tsjax  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", default="docs/thin_sections.png")
+    parser.add_argument("--rays", type=int, default=2**25)
+    args = parser.parse_args()
+    rocks = [
+        ("quartzite (quartz, 80 grains)",
+         tsjax.voronoi_section(tsjax.mineral("quartz"), 80, 2000.0, jax.random.key(1))),
+        ("marble (calcite, 60 grains)",
+         tsjax.voronoi_section(tsjax.mineral("calcite"), 60, 2000.0, jax.random.key(2))),
+    ]
+    stages = (0.0, 30.0)
+    fig = Figure(figsize=(7.5, 7.8), dpi=110)
+    t0 = time.perf_counter()
+    for r, (name, section) in enumerate(rocks):
+        for c, stage in enumerate(stages):
+            scope = tsjax.Microscope(section, field_of_view_um=2000.0, stage_deg=stage)
+            img = tsjax.render(scope, shape=(256, 256), n_rays=args.rays, key=jax.random.key(c))
+            ax = fig.add_subplot(len(rocks), len(stages), r * len(stages) + c + 1)
+            ax.imshow(img.srgb, interpolation="nearest")
+            ax.set_title(f"{name}\n30 µm, crossed polars, stage {stage:.0f}°", fontsize=8)
+            ax.set_axis_off()
+    fig.tight_layout()
+    fig.savefig(args.output)
+    print(f"wrote {args.output} in {time.perf_counter() - t0:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
