@@ -4,6 +4,7 @@ Units at the public surface: wavelengths in nm, thicknesses in µm, angles in de
 """
 
 from . import data
+from ._accessory import ACCESSORIES, Accessory, RetarderPlate
 from ._colour import (
     SPECTRAL_RANGE_NM,
     spectrum_to_xyz,
@@ -27,6 +28,9 @@ from ._specimen import GrainSection, Plate, Specimen, Wedge, voronoi_section
 
 __all__ = [
     "data",
+    "ACCESSORIES",
+    "Accessory",
+    "RetarderPlate",
     "SPECTRAL_RANGE_NM",
     "spectrum_to_xyz",
     "srgb_encode",

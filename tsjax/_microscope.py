@@ -7,16 +7,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._accessory import Accessory, as_accessory, through_accessory
 from ._checks import as_float_array, check_finite
 from ._colour import SPECTRAL_RANGE_NM
 from ._jones import Paths
-from ._plate import (
-    check_model,
-    normal_incidence_amplitudes,
-    normal_incidence_projections,
-    paths_through,
-    slab_amplitudes,
-)
+from ._plate import check_model, normal_incidence_vectors, slab_vectors
 from ._specimen import Specimen
 from ._uniaxial import optic_axis
 
@@ -45,6 +40,9 @@ class Microscope(eqx.Module):
         na: numerical aperture of the conoscope (below ``min(n_in, n_out)``).
         model: ``"fresnel"`` (exact anisotropic Fresnel transmission at each face) or
             ``"projection"`` (no interface losses).
+        accessory: None, ``"gypsum"`` (first-order red, 550 nm), ``"mica"`` (quarter wave,
+            147 nm) or an `Accessory` such as `RetarderPlate`: an ideal retarder between
+            the objective and the analyser, slow direction at +45° (NE–SW) by default.
     """
 
     specimen: Specimen
@@ -57,6 +55,7 @@ class Microscope(eqx.Module):
     field_of_view_um: jax.Array = eqx.field(default=1000.0, converter=as_float_array)
     na: jax.Array = eqx.field(default=0.85, converter=as_float_array)
     model: str = eqx.field(default="fresnel", static=True)
+    accessory: Accessory | None = eqx.field(default=None, converter=as_accessory)
 
     def __check_init__(self):
         if not isinstance(self.specimen, Specimen):
@@ -142,6 +141,15 @@ class Tracer(eqx.Module):
         raise NotImplementedError
 
 
+def _specimen_paths(w_o, w_e, kz_o, dkz, thickness_um, wavelength_nm, microscope):
+    """The specimen's two paths, through the accessory (if any) and the analyser."""
+    cycles = thickness_um * 1e3 / wavelength_nm
+    phase = jnp.stack([jnp.zeros_like(dkz * cycles), dkz * cycles], axis=-1)
+    return through_accessory((w_o, w_e), phase, kz_o * cycles,
+                             jnp.deg2rad(microscope.analyzer_deg), wavelength_nm,
+                             microscope.accessory)
+
+
 class WaveTracer(Tracer):
     """Evaluates the full plane-wave physics (modes, Fresnel faces) for every ray."""
 
@@ -159,19 +167,19 @@ class WaveTracer(Tracer):
         b = lambda v: jnp.broadcast_to(v, lam.shape)
         axis = optic_axis(jnp.deg2rad(b(local.tilt_deg)),
                           jnp.deg2rad(b(local.azimuth_deg + m.stage_deg)))
-        amp, kz_o, dkz = slab_amplitudes(
+        w_o, w_e, kz_o, dkz = slab_vectors(
             b(local.n_o), b(local.n_e), axis, kx, ky, b(jnp.deg2rad(m.polarizer_deg)),
-            b(jnp.deg2rad(m.analyzer_deg)), b(m.n_in), b(m.n_out), m.model,
+            b(m.n_in), b(m.n_out), m.model,
         )
-        amp = jnp.where(inside[..., None], amp, 0)
-        return paths_through(amp, kz_o, dkz, local.thickness_um, lam)
+        dark = lambda w: (jnp.where(inside, w[0], 0), jnp.where(inside, w[1], 0))
+        return _specimen_paths(dark(w_o), dark(w_e), kz_o, dkz, local.thickness_um, lam, m)
 
 
 class NormalIncidenceTracer(Tracer):
     """Orthoscopy: every ray travels along the normal, so the closed normal-incidence form
-    of the slab's amplitudes applies (`normal_incidence_amplitudes`). For a single crystal
-    the orientation is a scalar and its projections cost nothing per ray; only the
-    dispersion, the Fresnel factors and the phase are evaluated for every ray."""
+    of the slab applies (`normal_incidence_vectors`). For a single crystal the orientation
+    is a scalar and its projections cost nothing per ray; only the dispersion, the
+    Fresnel factors and the phase are evaluated for every ray."""
 
     microscope: Microscope
 
@@ -181,11 +189,9 @@ class NormalIncidenceTracer(Tracer):
         lam = rays.wavelength_nm
         local = m.specimen.local(x_um, y_um, lam)
         azimuth = jnp.deg2rad(local.azimuth_deg + m.stage_deg)
-        p_o, p_e = normal_incidence_projections(
-            azimuth, jnp.deg2rad(m.polarizer_deg), jnp.deg2rad(m.analyzer_deg)
-        )
         axis = optic_axis(jnp.deg2rad(local.tilt_deg), azimuth)
-        amp, kz_o, dkz = normal_incidence_amplitudes(
-            local.n_o, local.n_e, axis, p_o, p_e, m.n_in, m.n_out, m.model
+        w_o, w_e, kz_o, dkz = normal_incidence_vectors(
+            local.n_o, local.n_e, axis, azimuth, jnp.deg2rad(m.polarizer_deg), m.n_in,
+            m.n_out, m.model,
         )
-        return paths_through(amp, kz_o, dkz, local.thickness_um, lam)
+        return _specimen_paths(w_o, w_e, kz_o, dkz, local.thickness_um, lam, m)

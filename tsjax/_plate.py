@@ -71,19 +71,31 @@ def slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model):
     return j_o, j_e, kz_o, dkz
 
 
+def slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out, model):
+    """The o and e paths' output fields in the pupil (after the aplanatic objective), for
+    unit input from the polariser: ``(w_o, w_e, kz_o, dkz)`` with each ``w`` a pair
+    ``(w_x, w_y)``. Independent of the thickness; the phases follow as ``k0 kz d``."""
+    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
+    cb, sb, _ = transverse_basis(kx, ky)
+    e_in = pupil_to_ps(polarizer_rad, cb, sb)
+
+    def pupil(j):
+        p = j[..., 0, 0] * e_in[..., 0] + j[..., 0, 1] * e_in[..., 1]
+        s = j[..., 1, 0] * e_in[..., 0] + j[..., 1, 1] * e_in[..., 1]
+        return (p * cb - s * sb, p * sb + s * cb)  # radial p, azimuthal s → x, y
+
+    return pupil(j_o), pupil(j_e), kz_o, dkz
+
+
 def slab_amplitudes(n_o, n_e, axis, kx, ky, polarizer_rad, analyzer_rad, n_in, n_out, model):
     """Signed amplitudes after the analyser of the o and e paths through the slab, and the
     wave's ``kz_o`` and ``kz_e − kz_o``: ``(amp (..., 2), kz_o, dkz)``. Independent of the
     thickness; the phases follow as ``k0 kz d``."""
-    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
-    cb, sb, _ = transverse_basis(kx, ky)
-    e_in = pupil_to_ps(polarizer_rad, cb, sb)
-    a_out = pupil_to_ps(analyzer_rad, cb, sb)
-
-    def project(j):
-        return sum(a_out[..., i] * j[..., i, k] * e_in[..., k] for i in range(2) for k in range(2))
-
-    return jnp.stack([project(j_o), project(j_e)], axis=-1), kz_o, dkz
+    w_o, w_e, kz_o, dkz = slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
+                                       model)
+    ca, sa = jnp.cos(analyzer_rad), jnp.sin(analyzer_rad)
+    amp = [ca * w[0] + sa * w[1] for w in (w_o, w_e)]
+    return jnp.stack(amp, axis=-1), kz_o, dkz
 
 
 def normal_incidence_projections(azimuth_rad, polarizer_rad, analyzer_rad):
@@ -103,14 +115,15 @@ def normal_incidence_projections(azimuth_rad, polarizer_rad, analyzer_rad):
     return p_o, p_e
 
 
-def normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model):
-    """`slab_amplitudes` at ``kx = ky = 0``, in closed form.
+def normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model):
+    """The o and e waves' transmission factors through the slab at ``kx = ky = 0``, in
+    closed form, and their k_z: ``(f_o, f_e, kz_o, dkz)``.
 
     At normal incidence the tangential fields of the o and e modes are orthogonal and
     the boundary problem decouples: each mode crosses the faces like a scalar wave with
     admittance ``Y_o = n_o`` and ``Y_e = kz_e`` (the e field's normal component carries
-    no tangential H), so ``t = 2 n_in / (n_in + Y) · 2 Y / (Y + n_out)``. The tests check
-    this against the general 2 × 2 solution.
+    no tangential H), so ``t = 2 n_in / (n_in + Y) · 2 Y / (Y + n_out)``, scaled by
+    sqrt(n_out / n_in) for power. The tests check this against the general 2 × 2 solution.
     """
     cz = axis[..., 2]
     ct2 = axis[..., 0] * axis[..., 0] + axis[..., 1] * axis[..., 1]
@@ -122,10 +135,30 @@ def normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model):
         scale = 4 * jnp.sqrt(n_in * n_out)
         f_o = scale * n_o / ((n_in + n_o) * (n_o + n_out))
         f_e = scale * kz_e / ((n_in + kz_e) * (kz_e + n_out))
-        amp = jnp.stack([p_o * f_o, p_e * f_e], axis=-1)
     else:
-        amp = jnp.stack([p_o + 0 * dkz, p_e + 0 * dkz], axis=-1)
-    return amp, n_o, dkz
+        f_o = f_e = jnp.ones_like(dkz)
+    return f_o, f_e, n_o, dkz
+
+
+def normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model):
+    """`slab_amplitudes` at ``kx = ky = 0``, with the projections of
+    `normal_incidence_projections`: ``(amp (..., 2), kz_o, dkz)``."""
+    f_o, f_e, kz_o, dkz = normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model)
+    return jnp.stack([p_o * f_o, p_e * f_e], axis=-1), kz_o, dkz
+
+
+def normal_incidence_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n_out, model):
+    """`slab_vectors` at ``kx = ky = 0`` in closed form: each path's output field is its
+    vibration direction v times ``(v · e) f`` (e along the axis' azimuth, o across it)."""
+    f_o, f_e, kz_o, dkz = normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model)
+    ve = (jnp.cos(azimuth_rad), jnp.sin(azimuth_rad))
+    vo = (-ve[1], ve[0])
+    e = (jnp.cos(polarizer_rad), jnp.sin(polarizer_rad))
+    out = []
+    for v, f in ((vo, f_o), (ve, f_e)):
+        c = (v[0] * e[0] + v[1] * e[1]) * f
+        out.append((v[0] * c, v[1] * c))
+    return out[0], out[1], kz_o, dkz
 
 
 def paths_through(amplitude, kz_o, dkz, thickness_um, wavelength_nm) -> Paths:
