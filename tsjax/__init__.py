@@ -21,6 +21,7 @@ from ._material import IsotropicMaterial, UniaxialMaterial
 from ._michel_levy import michel_levy, michel_levy_xyz, plot_michel_levy
 from ._microscope import Microscope
 from ._minerals import mineral, minerals
+from ._mounting import Mounting
 from ._plate import jones_matrix, plane_wave_transmittance
 from ._render import Image, render
 from ._sampler import MonteCarlo, Quadrature, Sampler
@@ -56,6 +57,7 @@ __all__ = [
     "michel_levy_xyz",
     "plot_michel_levy",
     "Microscope",
+    "Mounting",
     "mineral",
     "minerals",
     "Plate",

@@ -71,17 +71,22 @@ def slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model):
     return j_o, j_e, kz_o, dkz
 
 
-def slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out, model):
+def slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out, model, pre=(1.0, 1.0),
+                 post=(1.0, 1.0)):
     """The o and e paths' output fields in the pupil (after the aplanatic objective), for
     unit input from the polariser: ``(w_o, w_e, kz_o, dkz)`` with each ``w`` a pair
-    ``(w_x, w_y)``. Independent of the thickness; the phases follow as ``k0 kz d``."""
+    ``(w_x, w_y)``. Independent of the thickness; the phases follow as ``k0 kz d``.
+
+    ``pre`` and ``post`` are (p, s) factors of further isotropic faces before and after
+    the slab (a mounting, see `tsjax._mounting.face_factors`)."""
     j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
     cb, sb, _ = transverse_basis(kx, ky)
     e_in = pupil_to_ps(polarizer_rad, cb, sb)
+    e_p, e_s = e_in[..., 0] * pre[0], e_in[..., 1] * pre[1]
 
     def pupil(j):
-        p = j[..., 0, 0] * e_in[..., 0] + j[..., 0, 1] * e_in[..., 1]
-        s = j[..., 1, 0] * e_in[..., 0] + j[..., 1, 1] * e_in[..., 1]
+        p = (j[..., 0, 0] * e_p + j[..., 0, 1] * e_s) * post[0]
+        s = (j[..., 1, 0] * e_p + j[..., 1, 1] * e_s) * post[1]
         return (p * cb - s * sb, p * sb + s * cb)  # radial p, azimuthal s → x, y
 
     return pupil(j_o), pupil(j_e), kz_o, dkz
@@ -147,10 +152,14 @@ def normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model):
     return jnp.stack([p_o * f_o, p_e * f_e], axis=-1), kz_o, dkz
 
 
-def normal_incidence_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n_out, model):
+def normal_incidence_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n_out, model,
+                             factor=1.0):
     """`slab_vectors` at ``kx = ky = 0`` in closed form: each path's output field is its
-    vibration direction v times ``(v · e) f`` (e along the axis' azimuth, o across it)."""
+    vibration direction v times ``(v · e) f`` (e along the axis' azimuth, o across it).
+    ``factor`` is that of further isotropic faces (the same for p and s at normal
+    incidence)."""
     f_o, f_e, kz_o, dkz = normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model)
+    f_o, f_e = f_o * factor, f_e * factor
     ve = (jnp.cos(azimuth_rad), jnp.sin(azimuth_rad))
     vo = (-ve[1], ve[0])
     e = (jnp.cos(polarizer_rad), jnp.sin(polarizer_rad))

@@ -1,0 +1,80 @@
+"""Mounted thin sections: glass slide, Canada balsam, the crystal, balsam, cover glass.
+
+The isotropic layers are crossed in one pass with the exact Fresnel transmission of each
+face (s and p differ off the normal, so an isotropic mounted stack leaks a little light
+between crossed polars at high NA, as real ones do); the phases they add are common to
+all of a ray's descendants and drop out.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from ._material import IsotropicMaterial
+from ._uniaxial import isotropic_kz
+from .data.glasses import GLASSES
+
+__all__ = ["Mounting", "as_mounting", "face_factors"]
+
+
+def _glass(name):
+    e = GLASSES[name]
+    return IsotropicMaterial(n=e.n, name=name, source=e.source)
+
+
+class Mounting(eqx.Module):
+    """The isotropic layers around the crystal: ``slide`` (below, where the light enters),
+    ``balsam`` (on both sides of the crystal) and ``cover`` (above)."""
+
+    slide: IsotropicMaterial
+    balsam: IsotropicMaterial
+    cover: IsotropicMaterial
+
+    def __check_init__(self):
+        for name in ("slide", "balsam", "cover"):
+            if not isinstance(getattr(self, name), IsotropicMaterial):
+                raise ValueError(f"{name} must be an IsotropicMaterial")
+
+
+def standard_mounting() -> Mounting:
+    """N-BK7 slide and cover glass, Canada balsam."""
+    return Mounting(_glass("N-BK7"), _glass("canada_balsam"), _glass("N-BK7"))
+
+
+def as_mounting(mounting):
+    if mounting is None or isinstance(mounting, Mounting):
+        return mounting
+    if mounting == "standard":
+        return standard_mounting()
+    raise ValueError(f"mounting must be None, 'standard' or a Mounting, got {mounting!r}")
+
+
+def _face(n1, n2, kz1, kz2):
+    """(t_p, t_s) of an isotropic face, for unit p and s fields on either side."""
+    t_s = 2 * kz1 / (kz1 + kz2)
+    t_p = 2 * n1 * n2 * kz1 / (n2 * n2 * kz1 + n1 * n1 * kz2)
+    return t_p, t_s
+
+
+def face_factors(mounting: Mounting, wavelength_nm, kx, ky, n_in, n_out):
+    """Transmission of the isotropic faces before and after the crystal.
+
+    Returns ``(n_balsam, (tp_in, ts_in), (tp_out, ts_out))``: the medium on both sides of
+    the crystal, and the (p, s) factors of n_in → slide → balsam and of balsam → cover →
+    n_out, with the power scale sqrt(kz_out / kz_in) of the outer media folded into the
+    second.
+    """
+    n_s = mounting.slide.n(wavelength_nm)
+    n_b = mounting.balsam.n(wavelength_nm)
+    n_c = mounting.cover.n(wavelength_nm)
+    kz = lambda n: isotropic_kz(n, kx, ky)
+    k_in, k_s, k_b, k_c, k_out = kz(n_in), kz(n_s), kz(n_b), kz(n_c), kz(n_out)
+    a = _face(n_in, n_s, k_in, k_s)
+    b = _face(n_s, n_b, k_s, k_b)
+    c = _face(n_b, n_c, k_b, k_c)
+    d = _face(n_c, n_out, k_c, k_out)
+    scale = jnp.sqrt(k_out / k_in)
+    pre = (a[0] * b[0], a[1] * b[1])
+    post = (c[0] * d[0] * scale, c[1] * d[1] * scale)
+    return n_b, pre, post
