@@ -75,3 +75,15 @@ def test_bad_mounting():
         tsjax.Microscope(tsjax.Plate(QUARTZ, 30.0), mounting="epoxy")
     with pytest.raises(ValueError, match="slide"):
         tsjax.Mounting("glass", None, None)
+
+
+def test_standard_mounting_is_the_default_and_lossless_model_ignores_it():
+    plate = tsjax.Plate(QUARTZ, 30.0, 90.0, 45.0)
+    assert isinstance(tsjax.Microscope(plate).mounting, tsjax.Mounting)
+    q = tsjax.Quadrature(samples_per_bin=1)
+    mounted = tsjax.render(tsjax.Microscope(plate), shape=(1, 1), sampler=q).spectrum
+    bare = tsjax.render(tsjax.Microscope(plate, mounting=None), shape=(1, 1), sampler=q).spectrum
+    assert 0 < float(np.max(np.abs(mounted - bare))) < 0.05  # index matching by the balsam
+    lossless = [tsjax.render(tsjax.Microscope(plate, mounting=m, model="projection"),
+                             shape=(1, 1), sampler=q).spectrum for m in ("standard", None)]
+    np.testing.assert_array_equal(lossless[0], lossless[1])

@@ -93,7 +93,7 @@ def test_monte_carlo_conoscopy_matches_plane_waves_and_keeps_the_aperture():
     plate = tsjax.Plate(tsjax.mineral("calcite"), 10.0, 0.0)
     h = w = 8
     na = 0.5
-    scope = tsjax.Microscope(plate, mode="conoscopic", na=na)
+    scope = tsjax.Microscope(plate, mode="conoscopic", na=na, mounting=None)
     img = tsjax.render(scope, shape=(h, w), n_rays=2_000_000, wavelength_bins=4)
     # reference: plane waves averaged over a fine grid of directions inside each pixel
     q = 16

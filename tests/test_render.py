@@ -29,7 +29,8 @@ def bin_average_reference(plate, n_bins=40, per_bin=64, **kw):
 @pytest.mark.parametrize("model", ["fresnel", "projection"])
 def test_samplers_agree_with_plane_wave_reference(sampler, model):
     plate = tsjax.Plate(QUARTZ, 40.0, 70.0, 30.0)
-    scope = tsjax.Microscope(plate, polarizer_deg=5.0, analyzer_deg=100.0, model=model)
+    scope = tsjax.Microscope(plate, polarizer_deg=5.0, analyzer_deg=100.0, model=model,
+                             mounting=None)  # a bare plate, as the plane-wave reference
     img = tsjax.render(scope, shape=(3, 4), sampler=sampler,
                        n_rays=None if isinstance(sampler, tsjax.Quadrature) else 300_000)
     ref = bin_average_reference(plate, polarizer_deg=5.0, analyzer_deg=100.0, model=model)
@@ -150,7 +151,7 @@ def test_image_gradients_finite_and_match_finite_differences(mode):
 def test_conoscopic_pixel_centres_match_plane_waves():
     plate = tsjax.Plate(CALCITE, 30.0, 15.0, 30.0)
     h, w, na = 6, 8, 0.7
-    scope = tsjax.Microscope(plate, mode="conoscopic", na=na)
+    scope = tsjax.Microscope(plate, mode="conoscopic", na=na, mounting=None)
     img = tsjax.render(scope, shape=(h, w), sampler=tsjax.Quadrature(samples_per_bin=1),
                        wavelength_bins=8)
     i, j = np.meshgrid(np.arange(h), np.arange(w), indexing="ij")

@@ -62,7 +62,7 @@ def test_conoscope_looks_through_the_centre_of_a_wedge():
 def test_monochromatic_render_matches_plane_waves():
     plate = tsjax.Plate(QUARTZ, 40.0, 60.0, 20.0)
     lines = [435.8, 546.1, 632.8]
-    img = tsjax.render(tsjax.Microscope(plate), shape=(2, 2), n_rays=30_000,
+    img = tsjax.render(tsjax.Microscope(plate, mounting=None), shape=(2, 2), n_rays=30_000,
                        wavelengths_nm=lines)
     ref = np.asarray(tsjax.plane_wave_transmittance(plate, np.array(lines)))
     np.testing.assert_allclose(img.spectrum, np.broadcast_to(ref, (2, 2, 3)), atol=2e-5)

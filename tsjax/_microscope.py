@@ -11,7 +11,7 @@ from ._accessory import Accessory, as_accessory, through_accessory
 from ._checks import as_float_array, check_finite
 from ._colour import SPECTRAL_RANGE_NM
 from ._jones import Paths
-from ._mounting import Mounting, as_mounting, face_factors
+from ._mounting import Mounting, as_mounting, face_factors, normal_incidence_factor
 from ._plate import check_model, normal_incidence_vectors, slab_vectors
 from ._specimen import Specimen
 from ._uniaxial import optic_axis
@@ -44,9 +44,11 @@ class Microscope(eqx.Module):
         accessory: None, ``"gypsum"`` (first-order red, 550 nm), ``"mica"`` (quarter wave,
             147 nm) or an `Accessory` such as `RetarderPlate`: an ideal retarder between
             the objective and the analyser, slow direction at +45° (NE–SW) by default.
-        mounting: None (a bare crystal between ``n_in`` and ``n_out``), ``"standard"``
-            (N-BK7 slide and cover glass, Canada balsam) or a `Mounting`: isotropic
-            layers crossed with one-pass Fresnel losses at every face.
+        mounting: ``"standard"`` (the default: N-BK7 slide and cover glass, Canada
+            balsam), a `Mounting`, or None (a bare crystal between ``n_in`` and
+            ``n_out``, to compare with `plane_wave_transmittance`). The isotropic layers
+            are crossed with one-pass Fresnel losses at every face in the ``"fresnel"``
+            model; the lossless ``"projection"`` model ignores them.
     """
 
     specimen: Specimen
@@ -60,7 +62,7 @@ class Microscope(eqx.Module):
     na: jax.Array = eqx.field(default=0.85, converter=as_float_array)
     model: str = eqx.field(default="fresnel", static=True)
     accessory: Accessory | None = eqx.field(default=None, converter=as_accessory)
-    mounting: Mounting | None = eqx.field(default=None, converter=as_mounting)
+    mounting: Mounting | None = eqx.field(default="standard", converter=as_mounting)
 
     def __check_init__(self):
         if not isinstance(self.specimen, Specimen):
@@ -172,11 +174,12 @@ class WaveTracer(Tracer):
         b = lambda v: jnp.broadcast_to(v, lam.shape)
         axis = optic_axis(jnp.deg2rad(b(local.tilt_deg)),
                           jnp.deg2rad(b(local.azimuth_deg + m.stage_deg)))
-        if m.mounting is None:
+        if m.mounting is None or m.model == "projection":
             n_side, pre, post = m.n_in, (1.0, 1.0), (1.0, 1.0)
         else:
             n_side, pre, post = face_factors(m.mounting, lam, kx, ky, m.n_in, m.n_out)
-        n_in, n_out = (m.n_in, m.n_out) if m.mounting is None else (n_side, n_side)
+        mounted = m.mounting is not None and m.model == "fresnel"
+        n_in, n_out = (n_side, n_side) if mounted else (m.n_in, m.n_out)
         w_o, w_e, kz_o, dkz = slab_vectors(
             b(local.n_o), b(local.n_e), axis, kx, ky, b(jnp.deg2rad(m.polarizer_deg)),
             b(n_in), b(n_out), m.model, pre, post,
@@ -200,13 +203,11 @@ class NormalIncidenceTracer(Tracer):
         local = m.specimen.local(x_um, y_um, lam)
         azimuth = jnp.deg2rad(local.azimuth_deg + m.stage_deg)
         axis = optic_axis(jnp.deg2rad(local.tilt_deg), azimuth)
-        if m.mounting is None:
+        if m.mounting is None or m.model == "projection":
             n_in, n_out, factor = m.n_in, m.n_out, 1.0
         else:
-            zero = jnp.zeros_like(lam)
-            n_side, pre, post = face_factors(m.mounting, lam, zero, zero, m.n_in, m.n_out)
+            n_side, factor = normal_incidence_factor(m.mounting, lam, m.n_in, m.n_out)
             n_in = n_out = n_side
-            factor = pre[0] * post[0]  # p and s alike along the normal
         w_o, w_e, kz_o, dkz = normal_incidence_vectors(
             local.n_o, local.n_e, axis, azimuth, jnp.deg2rad(m.polarizer_deg), n_in, n_out,
             m.model, factor,

@@ -15,7 +15,7 @@ from ._material import IsotropicMaterial
 from ._uniaxial import isotropic_kz
 from .data.glasses import GLASSES
 
-__all__ = ["Mounting", "as_mounting", "face_factors"]
+__all__ = ["Mounting", "as_mounting", "face_factors", "normal_incidence_factor"]
 
 
 def _glass(name):
@@ -25,21 +25,30 @@ def _glass(name):
 
 class Mounting(eqx.Module):
     """The isotropic layers around the crystal: ``slide`` (below, where the light enters),
-    ``balsam`` (on both sides of the crystal) and ``cover`` (above)."""
+    ``balsam`` (on both sides of the crystal) and ``cover`` (above; None: the same glass as
+    the slide, evaluated once)."""
 
     slide: IsotropicMaterial
     balsam: IsotropicMaterial
-    cover: IsotropicMaterial
+    cover: IsotropicMaterial | None = None
 
     def __check_init__(self):
         for name in ("slide", "balsam", "cover"):
-            if not isinstance(getattr(self, name), IsotropicMaterial):
+            value = getattr(self, name)
+            if not isinstance(value, IsotropicMaterial) and not (name == "cover" and
+                                                                  value is None):
                 raise ValueError(f"{name} must be an IsotropicMaterial")
+
+    def indices(self, wavelength_nm):
+        """``(n_slide, n_balsam, n_cover)`` at ``wavelength_nm``."""
+        n_s = self.slide.n(wavelength_nm)
+        n_c = n_s if self.cover is None else self.cover.n(wavelength_nm)
+        return n_s, self.balsam.n(wavelength_nm), n_c
 
 
 def standard_mounting() -> Mounting:
     """N-BK7 slide and cover glass, Canada balsam."""
-    return Mounting(_glass("N-BK7"), _glass("canada_balsam"), _glass("N-BK7"))
+    return Mounting(_glass("N-BK7"), _glass("canada_balsam"))
 
 
 def as_mounting(mounting):
@@ -65,9 +74,7 @@ def face_factors(mounting: Mounting, wavelength_nm, kx, ky, n_in, n_out):
     n_out, with the power scale sqrt(kz_out / kz_in) of the outer media folded into the
     second.
     """
-    n_s = mounting.slide.n(wavelength_nm)
-    n_b = mounting.balsam.n(wavelength_nm)
-    n_c = mounting.cover.n(wavelength_nm)
+    n_s, n_b, n_c = mounting.indices(wavelength_nm)
     kz = lambda n: isotropic_kz(n, kx, ky)
     k_in, k_s, k_b, k_c, k_out = kz(n_in), kz(n_s), kz(n_b), kz(n_c), kz(n_out)
     a = _face(n_in, n_s, k_in, k_s)
@@ -78,3 +85,13 @@ def face_factors(mounting: Mounting, wavelength_nm, kx, ky, n_in, n_out):
     pre = (a[0] * b[0], a[1] * b[1])
     post = (c[0] * d[0] * scale, c[1] * d[1] * scale)
     return n_b, pre, post
+
+
+def normal_incidence_factor(mounting: Mounting, wavelength_nm, n_in, n_out):
+    """`face_factors` along the normal, where p and s are alike: ``(n_balsam, τ)`` with
+    ``τ = Π 2n₁/(n₁ + n₂) · sqrt(n_out / n_in)`` over the four isotropic faces (one
+    division a ray: this sits in the orthoscopic ray loop)."""
+    n_s, n_b, n_c = mounting.indices(wavelength_nm)
+    num = 16 * n_in * n_s * n_b * n_c * jnp.sqrt(n_out / n_in)
+    den = (n_in + n_s) * (n_s + n_b) * (n_b + n_c) * (n_c + n_out)
+    return n_b, num / den
