@@ -10,8 +10,7 @@ import tsjax
 from tsjax._interface import ModeSet, reflection, transmission
 from tsjax._jones import coherent_intensity
 from tsjax._plate import (
-    normal_incidence_amplitudes,
-    normal_incidence_projections,
+    normal_incidence_vectors,
     paths_through,
     slab_amplitudes,
 )
@@ -262,8 +261,11 @@ def test_normal_incidence_fast_path_matches_general_solution(model):
     d, lam = rng.uniform(0, 100, n), rng.uniform(380, 780, n)
     zero = np.zeros(n)
     general = slab_amplitudes(n_o, n_e, axis, zero, zero, pol, ana, n_in, n_out, model)
-    p_o, p_e = normal_incidence_projections(azimuth, pol, ana)
-    closed = normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model)
+    # the orthoscopic tracer's closed form: pupil vectors, then the analyser
+    w_o, w_e, kz_o, dkz = normal_incidence_vectors(n_o, n_e, axis, azimuth, pol, n_in, n_out,
+                                                   model)
+    project = lambda w: np.cos(ana) * w[0] + np.sin(ana) * w[1]
+    closed = (np.stack([project(w_o), project(w_e)], -1), kz_o, dkz)
     np.testing.assert_allclose(closed[1], general[1], rtol=1e-14)
     np.testing.assert_allclose(closed[2], general[2], rtol=1e-12, atol=1e-15)
     # the mode amplitudes themselves (where the axis is not along the normal) ...

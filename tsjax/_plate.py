@@ -103,23 +103,6 @@ def slab_amplitudes(n_o, n_e, axis, kx, ky, polarizer_rad, analyzer_rad, n_in, n
     return jnp.stack(amp, axis=-1), kz_o, dkz
 
 
-def normal_incidence_projections(azimuth_rad, polarizer_rad, analyzer_rad):
-    """``(P_o, P_e)`` with ``P_m = (a · v_m)(v_m · e)``: the projections of the polariser
-    ``e`` and the analyser ``a`` on the o and e vibration directions at normal incidence.
-
-    The e vibration lies along the optic axis' projection on the section, at the axis'
-    azimuth whatever its tilt (written with the azimuth, not the normalised projection,
-    so gradients stay finite as the tilt goes to 0); o is perpendicular to it. When the
-    axis is along the normal the retardation vanishes and the choice does not matter.
-    """
-    ex, ey = jnp.cos(azimuth_rad), jnp.sin(azimuth_rad)
-    cp, sp = jnp.cos(polarizer_rad), jnp.sin(polarizer_rad)
-    ca, sa = jnp.cos(analyzer_rad), jnp.sin(analyzer_rad)
-    p_e = (ca * ex + sa * ey) * (cp * ex + sp * ey)
-    p_o = (sa * ex - ca * ey) * (sp * ex - cp * ey)
-    return p_o, p_e
-
-
 def normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model):
     """The o and e waves' transmission factors through the slab at ``kx = ky = 0``, in
     closed form, and their k_z: ``(f_o, f_e, kz_o, dkz)``.
@@ -143,13 +126,6 @@ def normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model):
     else:
         f_o = f_e = jnp.ones_like(dkz)
     return f_o, f_e, n_o, dkz
-
-
-def normal_incidence_amplitudes(n_o, n_e, axis, p_o, p_e, n_in, n_out, model):
-    """`slab_amplitudes` at ``kx = ky = 0``, with the projections of
-    `normal_incidence_projections`: ``(amp (..., 2), kz_o, dkz)``."""
-    f_o, f_e, kz_o, dkz = normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model)
-    return jnp.stack([p_o * f_o, p_e * f_e], axis=-1), kz_o, dkz
 
 
 def normal_incidence_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n_out, model,

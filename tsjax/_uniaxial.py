@@ -29,10 +29,6 @@ __all__ = [
 ]
 
 
-def _tiny(x) -> float:
-    return float(jnp.finfo(jnp.result_type(x)).eps) ** 2
-
-
 def safe_sqrt(x):
     """`sqrt(max(x, 0))` whose gradient is finite (zero) at and below zero."""
     ok = x > 0
