@@ -51,8 +51,11 @@ def test_stderr_predicts_the_spread_between_keys(mode):
         assert reported.shape == values.shape
         assert 0.75 < _ratio(values.std(0, ddof=1), reported.mean(0)) < 1.25, colour
     cov = np.asarray(images[0].xyz_covariance)
+    # two programs compute these: agreement to a few ulps of the dtype, never bit for bit
+    # (XLA's CPU code differs across instruction sets)
+    rtol = 8 * np.finfo(cov.dtype).eps
     np.testing.assert_allclose(np.sqrt(np.einsum("hwii->hwi", cov)), images[0].xyz_stderr,
-                               rtol=1e-10)
+                               rtol=rtol)
 
 
 def test_stderr_of_the_unstratified_sampler():
