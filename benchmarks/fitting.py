@@ -1,6 +1,15 @@
 """Accuracy and speed of the fits on synthetic, degraded targets (prints figures).
 
     python benchmarks/fitting.py [--conoscopic N] [--orthoscopic N] [--identify N]
+                                 [--photographs N] [--seed S] [--check]
+
+Photographs (tests/photographs.py, issue 13): Monte Carlo figures cropped as a camera sees
+them (the aperture outside the frame with 8–15 orders, or clipped with the melatope near
+its rim), resized in sRGB space to another pixel aspect, an S-curve, saturation,
+sharpening and JPEG; what the fit's model lacks is listed there. Reported: tilt and
+azimuth errors, the share of tilt errors within 3 σ (coverage), success, time a fit.
+``--check`` asserts the README's figures for the photographs on the seeds given (run it on
+held-out seeds: ``--seed 100``).
 
 Targets are rendered by tsjax with the Monte Carlo sampler (not the fits' quadrature),
 then degraded. Orthoscopic: a grain of a random mineral, retardation up to 1800 nm, 4 stage
@@ -206,13 +215,67 @@ def bench_identify(n, grains=3):
           f"classifier that knows the true retardations")
 
 
+# the README's figures for the photographs, asserted by --check
+PHOTO_TARGETS = dict(tilt_median=0.5, tilt_p90=1.5, coverage=0.8, clipped_max=2.0)
+
+
+def bench_photographs(n, seed=0, check=False):
+    sys.path.insert(0, str(_HERE.parent / "tests"))
+    from photographs import conoscopic_photograph
+
+    rows = []
+    for i in range(n):
+        kind = ("outside", "clipped")[i % 2]
+        img, truth = conoscopic_photograph(kind, seed + i)
+        known = dict(thickness_um=truth["thickness_um"]) if kind == "outside" else {}
+        t = time.perf_counter()
+        r = fitting.fit_conoscopic(img, material=truth["name"], **known)
+        dt = time.perf_counter() - t
+        dt_tilt = abs(r.tilt_deg - truth["tilt_deg"])
+        da = abs((r.azimuth_deg - truth["azimuth_deg"] + 180) % 360 - 180)
+        sig = r.uncertainty["tilt_deg"]
+        rows.append((kind == "clipped", dt_tilt, da, truth["tilt_deg"], dt_tilt <= 3 * sig,
+                     r.success, dt))
+        print(f"  {i:3d} {kind:8s} {truth['name']:9s} {img.shape[1]}×{img.shape[0]} "
+              f"tilt {truth['tilt_deg']:5.2f} → {r.tilt_deg:5.2f} ± {sig:.2f}  az "
+              f"{truth['azimuth_deg']:6.1f} → {r.azimuth_deg:6.1f}  rim {r.geometry['rim']:7s}"
+              f" grid {r.geometry['grid']:3d}  R² {r.quality.r2:.3f} {r.quality.verdict}  "
+              f"{dt:4.1f} s{'' if r.success else '  NOT BELIEVED: ' + r.message}", flush=True)
+    a = np.array(rows, float)
+    times = a[1:, 6] if len(a) > 1 else a[:, 6]
+    tilted = a[:, 3] >= 3
+    clipped = a[:, 0] == 1
+    out = dict(tilt_median=float(np.median(a[:, 1])), tilt_p90=float(np.percentile(a[:, 1], 90)),
+               coverage=float(a[:, 4].mean()),
+               clipped_max=float(a[clipped, 1].max()) if clipped.any() else 0.0)
+    print(f"photographs ({n}: aperture outside the frame with thickness known / clipped rim "
+          f"with the melatope near it; material known): tilt error median "
+          f"{out['tilt_median']:.3f}° p90 {out['tilt_p90']:.3f}°; azimuth error (tilt ≥ 3°) "
+          f"median {np.median(a[tilted, 2]) if tilted.any() else 0:.3f}°; within 3 σ "
+          f"{100 * out['coverage']:.0f} %; clipped worst {out['clipped_max']:.2f}°; believed "
+          f"{int(a[:, 5].sum())}/{n}; time per fit {np.median(times):.1f} s (median after the "
+          f"first; first {a[0, 6]:.1f} s)")
+    if check:
+        bad = [f"{k} {out[k]:.3g} (target {'≥' if k == 'coverage' else '≤'} {v})"
+               for k, v in PHOTO_TARGETS.items()
+               if (out[k] < v if k == "coverage" else out[k] > v)]
+        assert not bad, "photographs: " + "; ".join(bad)
+        print("photographs: every README target met")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--conoscopic", type=int, default=20)
     parser.add_argument("--orthoscopic", type=int, default=100)
     parser.add_argument("--identify", type=int, default=40)
+    parser.add_argument("--photographs", type=int, default=30)
+    parser.add_argument("--seed", type=int, default=0, help="the photographs' first seed")
+    parser.add_argument("--check", action="store_true",
+                        help="assert the README's photograph figures")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=tsjax.ValidRangeWarning)
+    if args.photographs:
+        bench_photographs(args.photographs, args.seed, args.check)
     if args.orthoscopic:
         bench_orthoscopic(args.orthoscopic)
     if args.identify:

@@ -1,5 +1,19 @@
 """`fit_conoscopic`: the optic axis, the retardation scale and a photograph's geometry from
-one interference figure."""
+one interference figure.
+
+The photograph's geometry: a pixel offset ``(x − cx, cy − y)`` from the microscope's axis
+(the pupil's centre) maps to the direction ``K = NA · S⁻¹ · offset / radius``, with
+``S = exp([[a, s], [s, −a]])`` a symmetric, unit-determinant stretch (pixel aspect
+``e^{2a}``, shear ``s``): a resized or anamorphic photograph's circles are ellipses. (A
+rotation of the camera is the polariser's and the azimuth's, which are fitted in the
+image's frame.) The rim (K = NA) may be whole, clipped by the frame, or outside it: with no
+rim in view, the frame's centre is taken as the axis (a prior of 3 % of the frame, which
+the standard errors carry) and the scale comes from the rings.
+
+The photograph is averaged onto a fixed working grid (`fitting._working`): a coarse one
+for the global search, then a finer one chosen by the ring density for the last steps, so
+the compiled programs depend on the grids, never on the photograph's size.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +22,11 @@ import math
 import jax
 import jax.numpy as jnp
 import numpy as np
+import optimistix as optx
 
 import tsjax
 
-from . import _detect
+from . import _detect, _quality, _working
 from ._common import (
     Bound,
     as_fit_accessory,
@@ -27,15 +42,27 @@ from ._result import FitResult
 
 __all__ = ["fit_conoscopic"]
 
+_DEBUG = []  # a list to which a fit appends its intermediate stages when it is not empty
 _REFERENCE_NM = 550.0  # where retardation and birefringence are reported
-_EDGE_PX = 0.35        # softness of the aperture edge, working pixels
-_BLUR_TAPS = 4         # half-width of the blur kernel, working pixels
+_EDGE_CELLS = 0.35     # softness of the aperture edge, working cells
+_BLUR_TAPS = 4         # half-width of the blur kernel, working cells
+_CENTRE_PRIOR = 0.03   # with no rim in view: the axis at the frame's centre, ± 3 % of it
+_SCALE_PRIOR = 1.5     # and, thickness unknown, the rim ~1.2 × the half-diagonal, ×/÷ 1.5
+_PRIOR_SCALE = 0.1     # a prior's standard score in residual units (one pixel off by 0.1)
+_FINE_STEPS = 12       # Levenberg–Marquardt steps on the fine grid
+_EXTRA_ROUNDS = 3      # more last-step rounds where the solver ran out of steps
+_STRUCTURED_CHI2 = 4.0  # residuals this many times the image's noise: try the rich camera
+_RANK_GRID = 48        # the global stage ranks its starts on this grid ...
+_RANK_BINS = 12        # ... with this many wavelengths
+_COARSE_BINS = 16      # the coarse stage's wavelengths (the fine stage has them all)
+_MAX_ORDER = 12        # pixels past this order are not fitted (white: no information)
+_VISIBLE_ORDERS = 8    # fringes past this order wash out in white light: not resolved
 # the global stage's d·|Δn| in nm, 4 % apart: coarser steps misplace the outer rings
 # enough that a washed-out high-order start scores better than the right one
-_RETARDATION_GRID_NM = np.geomspace(40.0, 20000.0, 160)
+# (up to 200 µm: a thick plate photographed with ~10 orders in view)
+_RETARDATION_GRID_NM = np.geomspace(40.0, 200000.0, 218)
 _SIGN_EVIDENCE = 1.05  # the cost ratio of the other sign needed to claim the optic sign
-_RANK_BLUR_PX = 2.0    # the blur (working pixels) at which the global stage ranks starts
-_WORKING_RADIUS = 24.0  # half the short side of the working image, pixels
+_RANK_BLUR_PX = 1.0    # the blur (working cells) at which the global stage ranks starts
 
 
 def _axis_angles(sx, sy):
@@ -49,17 +76,40 @@ def _axis_angles(sx, sy):
     return jnp.rad2deg(tilt), jnp.rad2deg(az)
 
 
-def _blur(img, sigma):
-    """Separable Gaussian blur of (H, W, 3) with sigma in pixels (edge-padded)."""
-    k = jnp.arange(-_BLUR_TAPS, _BLUR_TAPS + 1, dtype=img.dtype)
-    w = jnp.exp(-0.5 * k * k / (sigma * sigma + 0.1**2))  # σ → 0: the identity, smoothly
-    w = w / w.sum()
+def _kernel(var, dtype):
+    k = jnp.arange(-_BLUR_TAPS, _BLUR_TAPS + 1, dtype=dtype)
+    w = jnp.exp(-0.5 * k * k / (var + 0.1**2))  # σ → 0: the identity, smoothly
+    return w / w.sum()
+
+
+def _blur(img, var_y, var_x=None):
+    """Separable Gaussian blur of (H, W, 3), variances in cells² along rows (y) and
+    columns (x) (edge-padded)."""
+    var_x = var_y if var_x is None else var_x
     n = _BLUR_TAPS
     h, wd = img.shape[:2]
+    w = _kernel(var_y, img.dtype)
     p = jnp.pad(img, ((n, n), (0, 0), (0, 0)), mode="edge")
     img = sum(w[i] * p[i:i + h] for i in range(2 * n + 1))
+    w = _kernel(var_x, img.dtype)
     p = jnp.pad(img, ((0, 0), (n, n), (0, 0)), mode="edge")
     return sum(w[i] * p[:, i:i + wd] for i in range(2 * n + 1))
+
+
+def _pupil(values, data):
+    """Each cell's direction in units of the NA, ``(u, v)``, through the affine map."""
+    dx = data["x"] - values["centre_x"]
+    dy = values["centre_y"] - data["y"]
+    a = 0.5 * jnp.log(values["aspect"])
+    s = values["shear"]
+    q2 = a * a + s * s  # |a|, |s| < 0.3: the series are exact to 1e-9
+    ch = 1 + q2 / 2 + q2 * q2 / 24 + q2**3 / 720
+    sh = 1 + q2 / 6 + q2 * q2 / 120 + q2**3 / 5040
+    r = values["radius"]
+    # S⁻¹ = exp(−A) = cosh q · I − (sinh q / q) · A
+    u = (ch * dx - sh * (a * dx + s * dy)) / r
+    v = (ch * dy - sh * (s * dx - a * dy)) / r
+    return u, v
 
 
 def _scope(values, data):
@@ -84,10 +134,8 @@ def _scope(values, data):
 
 
 def _model(values, data):
-    h, w = data["shape"]
-    xs, ys = data["x"], data["y"]
-    cx, cy, radius = values["centre_x"], values["centre_y"], values["radius"]
-    u, v = (xs - cx) / radius, (cy - ys) / radius
+    g = data["shape"]
+    u, v = _pupil(values, data)
     rho2 = u * u + v * v
     rho = jnp.sqrt(rho2 + 1e-12)
     shrink = jnp.minimum(1.0, 0.999 / rho)  # directions past the rim: the rim's
@@ -95,13 +143,39 @@ def _model(values, data):
     kx, ky = na * u * shrink, na * v * shrink
     t = tsjax.wave_transmittance(_scope(values, data), data["lam"][None, :], kx[:, None],
                                  ky[:, None])
-    aperture = jax.nn.sigmoid((1.0 - rho) * radius / _EDGE_PX)
-    rgb = (t @ data["rgb_weights"]) * aperture[:, None]  # (M, 3) linear RGB
-    rgb = _blur(rgb.reshape(h, w, 3), values["blur_px"]).reshape(-1, 3)
+    cell = data["cell"]  # (cell_y, cell_x) in pixels
+    edge = _EDGE_CELLS * jnp.sqrt(cell[0] * cell[1]) / values["radius"]
+    aperture = jax.nn.sigmoid((1.0 - rho) / edge)
+    rgb = ((t @ data["rgb_weights"]) * aperture[:, None]).reshape(g, g, 3)
+    # the optics' blur in linear light; the cells' own area (variance 1/12 a cell);
+    # image software's blur and resampling in encoded (sRGB) space
+    b = values["blur_px"]
+    rgb = _blur(rgb, b * b / cell[0] ** 2 + 1 / 12, b * b / cell[1] ** 2 + 1 / 12)
+    if "blur_encoded_px" in values:
+        be = values["blur_encoded_px"]
+        clipped = 0.5 * (rgb + jnp.sqrt(rgb * rgb + 1e-6))
+        rgb = tsjax.srgb_decode(_blur(tsjax.srgb_encode(clipped), be * be / cell[0] ** 2,
+                                      be * be / cell[1] ** 2))
+    rgb = rgb.reshape(-1, 3)
+    if data["axis_prior"]:
+        # no rim in view: the camera's fall-off is about the frame's centre, so that it
+        # cannot move the axis (which only the rings' shapes and the prior place)
+        fx = (data["x"] - data["frame_centre"][0]) / values["radius"]
+        fy = (data["y"] - data["frame_centre"][1]) / values["radius"]
+        rho2 = fx * fx + fy * fy
     modulators = (rho2 * aperture)[:, None] if data["vignetting"] else None
-    prior = None
+    prior = []
     if data["material"] is None:  # a weak prior keeps an undetermined mean index sane
-        prior = ((values["n_mean"] - 1.6) / 0.3)[None] * data["prior_scale"]
+        prior.append(((values["n_mean"] - 1.6) / 0.3)[None])
+    if data["axis_prior"]:  # no rim in view: the axis near the frame's centre
+        prior.append(((values["centre_x"] - data["frame_centre"][0]) / data["centre_sd"][0]
+                      )[None])
+        prior.append(((values["centre_y"] - data["frame_centre"][1]) / data["centre_sd"][1]
+                      )[None])
+    if data["scale_prior"]:  # and, the thickness unknown, the scale near the frame's
+        prior.append((jnp.log(values["radius"] / data["radius_guess"])
+                      / math.log(_SCALE_PRIOR))[None])
+    prior = jnp.concatenate(prior) * _PRIOR_SCALE if prior else None
     return Prediction(rgb, modulators, prior)
 
 
@@ -112,10 +186,12 @@ def _derive(values, data):
     az = jnp.mod(jnp.where(flip, az + 180.0, az), 360.0)
     p = jnp.mod(values["polarizer_deg"] + data["p_period"] / 2, data["p_period"]) \
         - data["p_period"] / 2
-    f = data["factor"]
     out = dict(tilt_deg=tilt, azimuth_deg=az, polarizer_deg=p,
-               centre_x=values["centre_x"] * f, centre_y=values["centre_y"] * f,
-               radius_px=values["radius"] * f, blur_px=values["blur_px"] * f)
+               centre_x=values["centre_x"], centre_y=values["centre_y"],
+               radius_px=values["radius"], blur_px=values["blur_px"],
+               aspect=values["aspect"], shear=values["shear"])
+    if "blur_encoded_px" in values:
+        out["blur_encoded_px"] = values["blur_encoded_px"]
     lam = jnp.asarray(_REFERENCE_NM)
     if data["material"] is None:
         g = values["birefringence_thickness_nm"]
@@ -138,24 +214,17 @@ def _derive(values, data):
     t = jnp.deg2rad(tilt)
     n_t = n_o * n_e / jnp.sqrt((n_e * jnp.cos(t)) ** 2 + (n_o * jnp.sin(t)) ** 2)
     out["retardation_nm"] = 1e3 * d * jnp.abs(n_t - n_o)
-    if "gamma" in values:
-        out["gamma"] = values["gamma"]
+    for k in ("gamma", "tone"):
+        if k in values:
+            out[k] = values[k]
     return out
-
-
-def _downsample(image, weight, factor):
-    if factor == 1:
-        return image, weight
-    h, w = (image.shape[0] // factor) * factor, (image.shape[1] // factor) * factor
-    img = image[:h, :w].reshape(h // factor, factor, w // factor, factor, 3).mean(axis=(1, 3))
-    wt = weight[:h, :w].reshape(h // factor, factor, w // factor, factor).mean(axis=(1, 3))
-    return img, wt
 
 
 def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarizer_deg=None,
                    accessory=None, mask=None, solver=None, colour="gains", gamma=False,
                    background=True, vignetting=True, robust=None, illuminant="D65",
-                   wavelength_bins=30, max_steps=50, n_refine=2, **known) -> FitResult:
+                   wavelength_bins=30, max_steps=50, n_refine=2, aperture="auto",
+                   camera="auto", grid=None, **known) -> FitResult:
     """Fit a conoscopic interference figure: optic-axis tilt and azimuth, the retardation
     scale, and the geometry of the photograph.
 
@@ -164,8 +233,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             (sRGB-encoded, as a file holds it) or a float (H, W, 3) linear-RGB array.
         material: a mineral name or `tsjax.UniaxialMaterial`; then the thickness is
             fitted. None: the birefringence–thickness product d·|Δn| and a mean index are
-            fitted (with a weak prior, 1.6 ± 0.3, worth ~25 pixels, on the mean index: the rings
-            determine only weakly: ring radii go as d·|Δn|/n²).
+            fitted (with a weak prior, 1.6 ± 0.3, on the mean index: the rings determine
+            it only weakly: ring radii go as d·|Δn|/n²).
         thickness_um: the section's thickness in µm if known: held fixed with a known
             material; with ``material=None`` it turns d·|Δn| into the birefringence.
         na: the conoscope's numerical aperture, the aperture circle's edge.
@@ -186,18 +255,35 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         robust: None, ``"huber"`` or ``"cauchy"`` loss.
         illuminant: the lamp, as in `tsjax.render` (``"D65"``, ``"A"``, a CIE LED).
         wavelength_bins: wavelength samples over 380–780 nm (midpoints of equal bins).
+        aperture: where the aperture's rim is: ``"auto"`` (detected: whole, clipped by the
+            frame, or not in view), ``"visible"`` (it must be found) or ``"outside"`` (no
+            rim in view: the axis is taken at the frame's centre, ± 3 %, and the angular
+            scale comes from the rings — degenerate with the thickness unless the
+            thickness or ``radius_px`` is given).
+        camera: ``"auto"`` (the simple camera — ``colour``, blur in linear light and in
+            encoded space — and, where it leaves structured residuals, a richer one: a
+            colour matrix, a power-law and an S-shaped tone curve, kept if it explains the
+            image better, said in ``notes``), ``"simple"`` or ``"rich"``.
+        grid: the working grid's cells a side for the last steps (one of
+            `fitting._working.GRIDS`); default by the ring density (≥ 3 cells a fringe).
         **known: values to hold fixed instead of fitting: ``centre_x``, ``centre_y``,
-            ``radius_px`` (pixels), ``blur_px``, ``tilt_deg`` with ``azimuth_deg``,
-            ``n_mean``; also ``n_in``, ``n_out`` and ``mounting`` (as in
-            `tsjax.Microscope`; default the standard mounted section).
+            ``radius_px`` (pixels), ``blur_px``, ``blur_encoded_px``, ``aspect``,
+            ``shear``, ``tilt_deg`` with ``azimuth_deg``, ``n_mean``; also ``n_in``,
+            ``n_out`` and ``mounting`` (as in `tsjax.Microscope`; default the standard
+            mounted section).
 
     Returns:
         A `FitResult` with ``tilt_deg``, ``azimuth_deg`` (image frame: +x right, +y up),
         ``retardation_nm`` (d·|n_e(t) − n_o| at 550 nm, what orthoscopy would show),
         ``birefringence_thickness_nm``, ``thickness_um`` (known material), ``n_mean``
-        (unknown material), ``polarizer_deg``, the aperture (``centre_x``, ``centre_y``,
-        ``radius_px``) and ``blur_px`` in the input's pixels, and ``sign`` with an
-        accessory.
+        (unknown material), ``polarizer_deg``, the pupil (``centre_x``, ``centre_y``,
+        ``radius_px``: where K = 0 and K = NA lie, ``aspect``: the horizontal over the
+        vertical scale, ``shear``), ``blur_px`` (linear light) and ``blur_encoded_px``
+        (encoded) in the input's pixels, ``sign`` with an accessory, ``quality`` (R²,
+        χ² against the image's own noise, a verdict) and ``geometry`` (the rim in view,
+        the working grid). ``success`` is False, with the reason in ``message``, where the
+        solver failed or the answer is not believable. Standard errors are the sandwich
+        of `fitting._quality` (correlated residuals), never below the delta method's.
     """
     img = as_target(image)
     h0, w0 = img.shape[:2]
@@ -207,14 +293,17 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     n_in = float(known.pop("n_in", 1.0))
     n_out = float(known.pop("n_out", 1.0))
     mounting = known.pop("mounting", "standard")
-    allowed = {"centre_x", "centre_y", "radius_px", "blur_px", "tilt_deg", "azimuth_deg",
-               "n_mean"}
+    allowed = {"centre_x", "centre_y", "radius_px", "blur_px", "blur_encoded_px", "aspect",
+               "shear", "tilt_deg", "azimuth_deg", "n_mean"}
     unknown = set(known) - allowed
     if unknown:
         raise ValueError(f"unknown keyword arguments {sorted(unknown)}; fixed values may be "
                          f"{sorted(allowed)}")
     if ("tilt_deg" in known) != ("azimuth_deg" in known):
         raise ValueError("tilt_deg and azimuth_deg are fixed together")
+    for k, v in known.items():
+        if not (isinstance(v, (int, float)) and math.isfinite(v)):
+            raise ValueError(f"{k} must be a finite number, got {v!r}")
     if not (isinstance(na, (int, float)) and 0 < na < min(n_in, n_out)):
         raise ValueError(f"na must be positive and below n_in and n_out ({min(n_in, n_out)}),"
                          f" got {na}")
@@ -224,80 +313,149 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         raise ValueError(f"colour must be 'gains' or 'matrix', got {colour!r}")
     if robust not in (None, "huber", "cauchy"):
         raise ValueError(f"robust must be None, 'huber' or 'cauchy', got {robust!r}")
+    if aperture not in ("auto", "visible", "outside"):
+        raise ValueError(f"aperture must be 'auto', 'visible' or 'outside', got {aperture!r}")
+    if camera not in ("auto", "simple", "rich"):
+        raise ValueError(f"camera must be 'auto', 'simple' or 'rich', got {camera!r}")
+    if grid is not None and grid not in _working.GRIDS:
+        raise ValueError(f"grid must be None or one of {_working.GRIDS}, got {grid!r}")
+    for k, lo, hi in (("aspect", 0.6, 1.6), ("shear", -0.3, 0.3)):
+        if k in known and not lo < known[k] < hi:
+            raise ValueError(f"{k} must lie in ({lo}, {hi}), got {known[k]}")
 
-    # --- starts read off the photograph -------------------------------------------
-    if {"centre_x", "centre_y", "radius_px"} <= set(known):
-        cx0, cy0, r0 = known["centre_x"], known["centre_y"], known["radius_px"]
+    # --- the photograph's geometry: the rim, the polariser frame, the melatope ---------
+    notes = []
+    given_circle = {"centre_x", "centre_y", "radius_px"} <= set(known)
+    if given_circle:
+        rim, circle = "given", (known["centre_x"], known["centre_y"], known["radius_px"])
+    elif aperture == "outside":
+        rim, circle = "none", None
     else:
-        cx0, cy0, r0 = _detect.detect_aperture(img, weight0 > 0)
-        cx0 = known.get("centre_x", cx0)
-        cy0 = known.get("centre_y", cy0)
-        r0 = known.get("radius_px", r0)
+        rim, circle = _detect.detect_rim(img, weight0 > 0)
+        if rim == "none" and aperture == "visible":
+            raise ValueError("image: no aperture rim found (aperture='visible'); pass "
+                             "aperture='auto' or 'outside', or the circle's centre_x, "
+                             "centre_y and radius_px")
+    frame_centre = (w0 / 2, h0 / 2)
+    half_diagonal = 0.5 * math.hypot(w0, h0)
+    if circle is None:  # no rim in view: the axis at the frame's centre, the rim beyond it
+        cx0, cy0 = frame_centre
+        r0 = 1.2 * half_diagonal
+    else:
+        cx0, cy0, r0 = circle
+    cx0 = known.get("centre_x", cx0)
+    cy0 = known.get("centre_y", cy0)
+    r0 = known.get("radius_px", r0)
     if not r0 > 4:
         raise ValueError(f"image: the aperture circle found is too small ({r0:.1f} px)")
-    # the working resolution depends on the image's shape only, so that one compiled fit
-    # serves every photograph of that shape
-    factor = max(1, int(round(min(h0, w0) / (2 * _WORKING_RADIUS))))
-    work, weight = _downsample(img, weight0, factor)
-    h, w = work.shape[:2]
-    cx, cy, r = cx0 / factor, cy0 / factor, r0 / factor
     p_period = 180.0 if acc is not None else 90.0
-    p0, (mu, mv) = _detect.detect_cross(img, (cx0, cy0), r0, weight0 > 0, polarizer_deg)
-    melatopes = [(mu, mv)]
-    if math.hypot(mu, mv) > 0.6:  # the melatope may lie beyond the rim
-        melatopes.append((1.4 * mu, 1.4 * mv))
+    # the isogyre cross, searched within the rim (or the frame), and the isochromes' centre
+    cross_r = r0 if circle is not None else half_diagonal
+    p0, (mu, mv) = _detect.detect_cross(img, (cx0, cy0), cross_r, weight0 > 0, polarizer_deg)
+    rx, ry = _detect.ring_centre(img, weight0 > 0,
+                                 start=(cx0 + mu * cross_r, cy0 - mv * cross_r))
+    melatopes = [(mu * cross_r / r0, mv * cross_r / r0),
+                 ((rx - cx0) / r0, (cy0 - ry) / r0)]
+    if math.hypot(*melatopes[0]) > 0.6:  # the melatope may lie beyond the rim
+        melatopes.append((1.4 * melatopes[0][0], 1.4 * melatopes[0][1]))
+
+    coarse = _working.GRIDS[0]
+    # the global search's window: the whole frame, or, where the rings the photograph
+    # resolves are too fine for the coarse grid, a square about the isochromes' centre,
+    # small enough that its rings are not (fringes narrow as 1/ρ away from the melatope:
+    # a half-side ρ_w ≤ sqrt(G/(2·3) · period · ρ_edge) keeps 3 cells a fringe)
+    spectrum_window = None
+    if circle is not None:
+        q = 0.7 * r0
+        spectrum_window = (max(cx0 - q, 0), max(cy0 - q, 0), min(cx0 + q, w0),
+                           min(cy0 + q, h0))
+    period = _working.fringe_period_px(img, weight0, spectrum_window)
+    window = None
+    if _working.CELLS_PER_FRINGE * max(h0, w0) / period > coarse:
+        mx = min(max(rx, 0.0), w0)
+        my = min(max(ry, 0.0), h0)
+        rho_e = max(math.hypot(mx - x, my - y) for x in (0, w0) for y in (0, h0))
+        if circle is not None:
+            rho_e = min(rho_e, 2 * r0)
+        half = math.sqrt(coarse / (2 * _working.CELLS_PER_FRINGE) * period * rho_e)
+        half = min(max(half, 0.15 * max(h0, w0)), 0.5 * max(h0, w0))
+        x0, x1 = max(mx - half, 0.0), min(mx + half, float(w0))
+        y0, y1 = max(my - half, 0.0), min(my + half, float(h0))
+        if (x1 - x0) * (y1 - y0) < 0.8 * h0 * w0:
+            window = (x0, y0, x1, y1)
 
     # --- the model's data ---------------------------------------------------------
+    def _wavelength_data(bins):
+        lam_, rgb_ = rgb_weights(bins, illuminant)
+        return dict(lam=jnp.asarray(lam_, float), rgb_weights=jnp.asarray(rgb_, float),
+                    material=None if material is None else tabulated(material, lam_))
+
     lam, rgb_w = rgb_weights(wavelength_bins, illuminant)
-    yy, xx = np.mgrid[0:h, 0:w] + 0.5
     nominal = float(thickness_um) if thickness_um is not None else 30.0
-    data = dict(
-        x=jnp.asarray(xx.ravel(), float), y=jnp.asarray(yy.ravel(), float),
+    axis_prior = circle is None and not {"centre_x", "centre_y"} <= set(known)
+    scale_prior = (circle is None and "radius_px" not in known
+                   and (thickness_um is None or material is None))
+    base = dict(
         lam=jnp.asarray(lam, float), rgb_weights=jnp.asarray(rgb_w, float),
         material=None if material is None else tabulated(material, lam), accessory=acc,
         sign=jnp.asarray(1.0),
         na=jnp.asarray(float(na)), n_in=jnp.asarray(n_in), n_out=jnp.asarray(n_out),
-        prior_scale=jnp.asarray(0.1), nominal_um=jnp.asarray(nominal),
+        nominal_um=jnp.asarray(nominal),
+        frame_centre=jnp.asarray(frame_centre, float),
+        centre_sd=jnp.asarray((_CENTRE_PRIOR * w0, _CENTRE_PRIOR * h0), float),
+        radius_guess=jnp.asarray(1.2 * half_diagonal, float),
     )
-    mounting_obj = tsjax.Microscope(tsjax.Plate(tsjax.mineral("quartz"), 1.0),
-                                    mounting=mounting).mounting
-    data["mounting"] = mounting_obj
-    static = (("shape", (h, w)), ("vignetting", bool(vignetting)))
-    dstatic = (("factor", factor), ("p_period", p_period),
-               ("thickness_known", thickness_um is not None))
+    base["mounting"] = tsjax.Microscope(tsjax.Plate(tsjax.mineral("quartz"), 1.0),
+                                        mounting=mounting).mounting
+
+    def grid_data(g, window=None):
+        gr = _working.to_grid(img, weight0, g, window)
+        d = dict(base, x=jnp.asarray(gr.x.ravel(), float), y=jnp.asarray(gr.y.ravel(), float),
+                 cell=jnp.asarray(gr.cell, float))
+        static = (("shape", g), ("vignetting", bool(vignetting)), ("axis_prior", axis_prior),
+                  ("scale_prior", scale_prior))
+        return gr, d, static
+
+    dstatic = (("p_period", p_period), ("thickness_known", thickness_um is not None))
 
     # --- parameters ---------------------------------------------------------------
     spec = {
         "axis_sx": Param(0.0, "tilt_deg" not in known, "real"),
         "axis_sy": Param(0.0, "tilt_deg" not in known, "real"),
         "polarizer_deg": Param(float(p0), polarizer_deg is None, "real"),
-        "centre_x": Param(cx, "centre_x" not in known, "real"),
-        "centre_y": Param(cy, "centre_y" not in known, "real"),
-        "radius": Param(r, "radius_px" not in known, "log"),
-        "blur_px": Param(known.get("blur_px", 0.8 * factor) / factor, "blur_px" not in known,
+        "centre_x": Param(cx0, "centre_x" not in known, "real"),
+        "centre_y": Param(cy0, "centre_y" not in known, "real"),
+        "radius": Param(r0, "radius_px" not in known, "log"),
+        "aspect": Param(float(known.get("aspect", 1.0)), "aspect" not in known,
+                        ("bounded", 0.6, 1.6)),
+        "shear": Param(float(known.get("shear", 0.0)), "shear" not in known,
+                       ("bounded", -0.3, 0.3)),
+        "blur_px": Param(known.get("blur_px", 0.5 * h0 / coarse), "blur_px" not in known,
                          "square"),
+        "blur_encoded_px": Param(known.get("blur_encoded_px", 0.0),
+                                 "blur_encoded_px" not in known, "square"),
     }
     if material is None:
         spec["birefringence_thickness_nm"] = Param(1000.0, True, "log")
         spec["n_mean"] = Param(float(known.get("n_mean", 1.6)), "n_mean" not in known,
                                ("bounded", 1.3, 2.6))
         n_ref, scale = spec["n_mean"].value, "birefringence_thickness_nm"
-        grid = _RETARDATION_GRID_NM
+        ret_grid = _RETARDATION_GRID_NM
     else:
         # a known thickness with a known material is held: the rings then fix the tilt alone
         spec["thickness_um"] = Param(nominal, thickness_um is None, "log")
         n_ref = float(material.n_o(589.3))
         scale = "thickness_um"
         dn = abs(float(material.birefringence(550.0)))
-        grid = (_RETARDATION_GRID_NM / (1e3 * max(dn, 1e-4)) if thickness_um is None
-                else np.array([nominal]))
+        ret_grid = (_RETARDATION_GRID_NM / (1e3 * max(dn, 1e-4)) if thickness_um is None
+                    else np.array([nominal]))
     if gamma:
         spec["gamma"] = Param(1.0, True, "log")
     if "tilt_deg" in known:
-        s = math.tan(math.radians(known["tilt_deg"]) / 2)
+        t = math.tan(math.radians(known["tilt_deg"]) / 2)
         a = math.radians(known["azimuth_deg"])
-        spec["axis_sx"] = Param(s * math.cos(a), False)
-        spec["axis_sy"] = Param(s * math.sin(a), False)
+        spec["axis_sx"] = Param(t * math.cos(a), False)
+        spec["axis_sy"] = Param(t * math.sin(a), False)
 
     # global stage: melatope candidates × retardation scale
     sx, sy, sc, basins = [], [], [], []
@@ -305,22 +463,36 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         k = min(float(na) * math.hypot(mu, mv), 0.98 * n_ref)
         t = math.asin(k / n_ref)
         a = math.atan2(mv, mu)
-        for k, g in enumerate(grid):
-            basins.append(j * len(grid) + k // 4)  # one basin: a melatope, ±8 % in d·|Δn|
+        for k, g in enumerate(ret_grid):
+            basins.append(j * len(ret_grid) + k // 4)  # a melatope, ±8 % in d·|Δn|
             sx.append(math.tan(t / 2) * math.cos(a))
             sy.append(math.tan(t / 2) * math.sin(a))
             sc.append(g)
     starts = {"axis_sx": np.array(sx), "axis_sy": np.array(sy), scale: np.array(sc)}
-    target = jnp.asarray(work.reshape(-1, 3), float)
-    # starts are ranked against a blurred copy (and rendered with the same blur): a start
-    # whose melatope is a fraction of a pixel off misplaces the outer rings of a thick
-    # section, which the sharp image punishes more than a washed-out wrong order
-    ranking_target = _blur(jnp.asarray(work, float), math.sqrt(_RANK_BLUR_PX**2 - 0.8**2)
-                           ).reshape(-1, 3)
-    wt = jnp.asarray(weight.reshape(-1), float)
-    camera = Camera(colour, bool(background), robust)
-    model = Bound(_model, static)
+    cam = Camera(colour, bool(background), robust)
     derive = Bound(_derive, dstatic)
+    # the coarse grid's cells are larger than an image program's blur: held there, freed
+    # for the last steps
+    coarse_spec = dict(spec, blur_encoded_px=Param(spec["blur_encoded_px"].value, False,
+                                                   "square"))
+
+    # fewer wavelengths on the coarse grid, except where both optic signs are compared
+    # there (a material unknown): the sign's evidence is in the rings' colours
+    coarse_bins = _COARSE_BINS if material is not None else wavelength_bins
+    gr, data, static = grid_data(coarse, window)
+    data.update(_wavelength_data(coarse_bins))
+    model = Bound(_model, static)
+    target = jnp.asarray(gr.image.reshape(-1, 3), float)
+    wt = jnp.asarray(gr.weight.reshape(-1), float)
+    # starts are ranked on a coarser grid with fewer wavelengths, against a blurred copy
+    # (and rendered with the same blur): a start whose melatope is a fraction of a pixel
+    # off misplaces the outer rings of a thick section, which the sharp image punishes
+    # more than a washed-out wrong order
+    gr_rank, data_rank, static_rank = grid_data(_RANK_GRID, window)
+    data_rank.update(_wavelength_data(_RANK_BINS))
+    rank_blur_px = _RANK_BLUR_PX * math.sqrt(gr_rank.cell[0] * gr_rank.cell[1])
+    ranking_target = _blur(jnp.asarray(gr_rank.image, float), _RANK_BLUR_PX**2 - 0.5**2
+                           ).reshape(-1, 3)
 
     # with the material unknown both signs are fitted: with a plate the better one is the
     # optic sign; without, the figure barely tells them apart, but the index model (n_o =
@@ -328,27 +500,119 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     signs = [1.0, -1.0] if material is None else [1.0]
     runs = []
     for sgn in signs:
-        data["sign"] = jnp.asarray(sgn)
-        runs.append((sgn, solve(model, derive, spec, data, target, wt, starts, camera=camera,
+        data["sign"] = data_rank["sign"] = jnp.asarray(sgn)
+        runs.append((sgn, solve(model, derive, coarse_spec, data, target, wt, starts,
+                                camera=cam,
                                 solver=solver, max_steps=max_steps, n_refine=n_refine,
                                 rank_target=ranking_target, basins=np.array(basins),
-                                rank_starts={"blur_px": _RANK_BLUR_PX})))
+                                rank_starts={"blur_px": rank_blur_px},
+                                rank=(Bound(_model, static_rank), data_rank,
+                                      gr_rank.weight.reshape(-1)),
+                                image_shape=(coarse, coarse),
+                                prior_variance=_PRIOR_SCALE**2)))
     runs.sort(key=lambda r: r[1].costs[0])
     best_sign, best = runs[0]
-    data["sign"] = jnp.asarray(best_sign)
+    base["sign"] = jnp.asarray(best_sign)
+    other = float(runs[1][1].costs[0] / max(best.costs[0], 1e-30)) if len(runs) == 2 else None
 
-    rendered = best.fitted[0]
-    params = dict(best.derived[0])
-    sigma = dict(best.sigma[0])
-    alternatives, seen = [], [best.derived[0]]
+    # --- the camera the photograph needs, then the fine grid ---------------------------
+    def refine(solved, g, camera_, spec_, steps, window_=None, bins=None):
+        gr_, d_, st_ = grid_data(g, window_)
+        if bins is not None:
+            d_.update(_wavelength_data(bins))
+        # the orders past what the wavelength samples resolve (high-order white, whose
+        # sampled spectrum would alias into false fringes) are left out, by the orders
+        # the solution so far puts there
+        m, _ = _orders(solved.derived[0], float(na), solved.derived[0].get("n_mean", n_ref),
+                       gr_.x, gr_.y)
+        top = min(_MAX_ORDER, _resolved_orders(bins or wavelength_bins))
+        gr_ = gr_._replace(weight=gr_.weight * np.clip(top + 1.0 - m, 0.0, 1.0))
+        sp = {n: Param(solved.values[0].get(n, p.value), p.free, p.kind)
+              for n, p in spec_.items()}
+        sol = solve(Bound(_model, st_), derive, sp, d_, jnp.asarray(gr_.image.reshape(-1, 3),
+                    float), jnp.asarray(gr_.weight.reshape(-1), float), {}, camera=camera_,
+                    solver=solver, max_steps=steps, n_refine=1, image_shape=(g, g),
+                    prior_variance=_PRIOR_SCALE**2)
+        return gr_, sol, sp
+
+    def quality_of(gr_, sol, sp):
+        g = gr_.image.shape[0]
+        return _quality.goodness(gr_.image, sol.fitted[0].reshape(g, g, 3), gr_.weight,
+                                 sum(p.free for p in sp.values()))
+
+    if _DEBUG:
+        _DEBUG.append(dict(window=window, period=period, coarse=best, gr=gr, melatopes=melatopes,
+                           ring=(rx, ry), cross=(p0, mu, mv)))
+    quality = quality_of(gr, best, coarse_spec)
+    structured = quality.verdict != "good" or quality.chi2_reduced > _STRUCTURED_CHI2
+    fine_cam, fine_spec, fine_start = cam, spec, best
+    if camera == "rich" or (camera == "auto" and structured):
+        # on the coarse grid (cheap): does a colour matrix with tone curves explain it?
+        rich_cam = Camera("matrix", bool(background), robust)
+        rich_spec = dict(coarse_spec)
+        rich_spec.setdefault("gamma", Param(1.0, True, "log"))
+        rich_spec["tone"] = Param(0.0, True, ("bounded", -0.9, 0.9))
+        _, rich, rich_spec = refine(best, coarse, rich_cam, rich_spec, _FINE_STEPS, window,
+                                    coarse_bins)
+        ratio = float(rich.costs[0] / max(best.costs[0], 1e-30))
+        if camera == "rich" or ratio < 0.9:
+            fine_cam, fine_start = rich_cam, rich
+            fine_spec = dict(rich_spec, blur_encoded_px=spec["blur_encoded_px"])
+            if camera == "auto":
+                notes.append(f"camera: the simple model left structured residuals (χ² "
+                             f"{quality.chi2_reduced:.3g} × the noise); a colour matrix and "
+                             f"tone curves explain the image better (cost × {ratio:.3g}) "
+                             "and were used")
+        else:
+            notes.append(f"camera: a colour matrix and tone curves did not explain the image "
+                         f"better (cost × {ratio:.3g}); the simple camera was kept")
+    if grid is None:  # by the ring density the coarse solution predicts
+        n_ref_fit = best.derived[0].get("n_mean", n_ref)
+        period = _fringe_period_px(best.derived[0], float(na), n_ref_fit, (h0, w0))
+        grid = _working.grid_for((h0, w0), period)
+    # the last steps: the whole frame on the fine grid, with every wavelength bin; where
+    # they end on their step budget, more of them (the same program) until the cost stops
+    # falling (by 1e-4 relative): the solution is then converged in the sense that counts
+    gr_final, final, spec_final = refine(fine_start, grid, fine_cam, fine_spec, _FINE_STEPS)
+    for _ in range(_EXTRA_ROUNDS):
+        if successful(final.results[0]):
+            break
+        _, again, _ = refine(final, grid, fine_cam, spec_final, _FINE_STEPS)
+        stalled = again.costs[0] >= final.costs[0] * (1 - 1e-4)
+        if again.costs[0] <= final.costs[0]:
+            final = again
+        if stalled:
+            final = final._replace(results=[optx.RESULTS.successful])
+            notes.append("converged: the cost stopped falling (the solver's own test "
+                         "had not yet passed)")
+            break
+    fitted_names = [n for n, p in spec_final.items() if p.free]
+    quality = quality_of(gr_final, final, spec_final)
+
+    params = dict(final.derived[0])
+    sigma = dict(final.sigma[0])
+    alternatives, seen = [], [final.derived[0]]
     for i in range(1, len(best.costs)):
         if all(_distinct(b, best.derived[i]) for b in seen):
             seen.append(best.derived[i])
             alternatives.append(dict(params=best.derived[i],
                                      cost_ratio=float(best.costs[i] / max(best.costs[0], 1e-30))))
     sign = sign_evidence = None
-    notes = []
-    other = float(runs[1][1].costs[0] / max(best.costs[0], 1e-30)) if len(runs) == 2 else None
+    if len(runs) == 2 and not (acc is not None and other >= _SIGN_EVIDENCE):
+        # the sign undetermined: the index model (n_o = n ∓ |Δn|/2: the tilt from
+        # K = n_o sin t, d·|Δn| from the rings' n_o²-scaled radii) is either; every value
+        # is reported midway between the two, with half their spread in its error
+        spread = {}
+        for k, v_other in runs[1][1].derived[0].items():
+            half = 0.5 * (v_other - best.derived[0].get(k, v_other))
+            if k in params and k not in ("azimuth_deg", "polarizer_deg") and half != 0:
+                params[k] += half
+                sigma[k] = math.hypot(sigma.get(k, 0.0), half)
+                spread[k] = abs(2 * half)
+        notes.append("values midway between the two optic signs' index models, half their "
+                     "spread in the errors (tilt "
+                     f"{spread.get('tilt_deg', 0.0):.2g}° apart, d·|Δn| "
+                     f"{spread.get('birefringence_thickness_nm', 0.0):.3g} nm apart)")
     if len(runs) == 2 and acc is not None and other >= _SIGN_EVIDENCE:
         sign, sign_evidence = ("+" if best_sign > 0 else "-"), other
     elif len(runs) == 2 and acc is not None:
@@ -363,15 +627,101 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                      f"other fits × {other:.3g})")
     if polarizer_deg is None:
         notes.append(f"polariser direction fitted mod {p_period:.0f}°")
+    if circle is None and not given_circle:
+        notes.append("no aperture rim in view: the microscope's axis taken at the frame's "
+                     f"centre (± {100 * _CENTRE_PRIOR:.0f} % of the frame, in the errors)")
+        if scale_prior:
+            notes.append("no rim in view and the thickness unknown: the angular scale "
+                         "(radius_px) and the thickness are degenerate to first order; "
+                         "radius_px has a weak prior (the rim ~1.2 × the frame's "
+                         "half-diagonal, ×/÷ 1.5) — give thickness_um or radius_px to fix "
+                         "it")
+
+    reasons = list(quality.reasons)
+    believable = True
+    if quality.verdict == "poor":
+        believable = False
+    if params["blur_px"] > 0.1 * params["radius_px"] or params.get(
+            "blur_encoded_px", 0.0) > 0.1 * params["radius_px"]:
+        believable = False
+        reasons.append(f"the blur ran away ({params['blur_px']:.3g} px linear, "
+                       f"{params.get('blur_encoded_px', 0.0):.3g} px encoded, against a "
+                       f"{params['radius_px']:.3g} px aperture): the model blurred the "
+                       "figure away instead of fitting it")
+    for n, p in spec_final.items():
+        if p.free and isinstance(p.kind, tuple) and p.kind[0] == "bounded":
+            lo, hi = p.kind[1], p.kind[2]
+            v = final.values[0][n]
+            if min(v - lo, hi - v) < 1e-3 * (hi - lo):
+                believable = False
+                reasons.append(f"{n} sits on its bound ({v:.4g} in ({lo}, {hi}))")
+    quality = quality._replace(reasons=tuple(reasons),
+                               verdict="poor" if not believable else quality.verdict)
+    converged = successful(final.results[0])
+    message = result_message(final.results[0])
+    g_final = gr_final.image.shape[0]
+    geometry = dict(rim=rim, grid=g_final, cell_px=tuple(float(c) for c in gr_final.cell),
+                    frame=(h0, w0), search_window=window)
     return FitResult(
         kind="conoscopic", params=params, uncertainty=sigma,
-        fitted=tuple(n for n, p in spec.items() if p.free),
-        rendered=np.asarray(rendered).reshape(h, w, 3), target=np.asarray(work),
-        weight=np.asarray(weight), cost=float(best.costs[0]),
-        success=successful(best.results[0]), message=result_message(best.results[0]),
-        steps=int(best.steps[0]), alternatives=alternatives, sign=sign,
-        sign_evidence=sign_evidence, high_order=False, notes=tuple(notes),
+        fitted=tuple(fitted_names),
+        rendered=np.asarray(final.fitted[0]).reshape(g_final, g_final, 3),
+        target=np.asarray(gr_final.image), weight=np.asarray(gr_final.weight),
+        cost=float(final.costs[0]), success=bool(converged and believable), message=message,
+        steps=int(final.steps[0]), alternatives=alternatives, sign=sign,
+        sign_evidence=sign_evidence, high_order=False, notes=tuple(notes), quality=quality,
+        geometry=geometry,
     )
+
+
+def _orders(p, na, n, xs, ys):
+    """The interference order ``m = d·|Δn| sin²ψ / (cos θ λ̄)`` that the solution ``p``
+    (derived values) puts at the pixels ``(xs, ys)`` (ψ the wave normal's angle to the
+    axis, θ its angle to the normal, inside a crystal of index n; λ̄ = 550 nm; the
+    paraxial-in-Δn estimate), and the pupil radius ρ there."""
+    a = 0.5 * math.log(p["aspect"])
+    sinv = _expm_sym(-a, -p["shear"])
+    dx, dy = xs - p["centre_x"], p["centre_y"] - ys
+    u = (sinv[0, 0] * dx + sinv[0, 1] * dy) / p["radius_px"]
+    v = (sinv[1, 0] * dx + sinv[1, 1] * dy) / p["radius_px"]
+    kx, ky = na * u, na * v
+    k2 = np.minimum(kx * kx + ky * ky, 0.98 * n * n)
+    cos_t = np.sqrt(1 - k2 / (n * n))
+    t, az = math.radians(p["tilt_deg"]), math.radians(p["azimuth_deg"])
+    c = (math.sin(t) * math.cos(az), math.sin(t) * math.sin(az), math.cos(t))
+    cos_psi = (kx * c[0] + ky * c[1]) / n + cos_t * c[2]
+    m = p["birefringence_thickness_nm"] * (1 - cos_psi**2) / cos_t / 550.0
+    return m, np.hypot(u, v)
+
+
+def _fringe_period_px(p, na, n, shape, samples=96):
+    """The finest fringe period (pixels) that the solution ``p`` puts in the frame, among
+    the orders white light still shows (≤ `_VISIBLE_ORDERS`) inside the aperture: the
+    largest gradient of `_orders` on a grid over the frame."""
+    h, w = shape
+    ys, xs = np.meshgrid(np.linspace(0, h, samples), np.linspace(0, w, samples),
+                         indexing="ij")
+    m, rho = _orders(p, na, n, xs, ys)
+    gy, gx = np.gradient(m, h / (samples - 1), w / (samples - 1))
+    grad = np.hypot(gx, gy)
+    ok = (m <= _VISIBLE_ORDERS) & (rho < 1.0)
+    if not ok.any() or not grad[ok].max() > 0:
+        return float("inf")
+    return float(1.0 / grad[ok].max())
+
+
+def _resolved_orders(bins):
+    """The highest order whose spectral fringes (period λ/m) the wavelength samples still
+    resolve, 2.5 samples a period at the violet end (380 nm)."""
+    step = 400.0 / bins
+    return 380.0 / (2.5 * step)
+
+
+def _expm_sym(a, s):
+    """exp([[a, s], [s, −a]])."""
+    q = math.hypot(a, s)
+    sh = math.sinh(q) / q if q > 0 else 1.0
+    return np.array([[math.cosh(q) + sh * a, sh * s], [sh * s, math.cosh(q) - sh * a]])
 
 
 def _distinct(a, b):

@@ -1,6 +1,8 @@
 """A synthetic camera: turns a clean linear-light image into a fit target that the fit's own
 model did not make — white balance, exposure, stray light, blur, mis-registration, sensor
-noise and saturation, a tone curve and JPEG compression.
+noise and saturation, a tone curve, a camera's "vivid" look (S-curve, saturation boost,
+sharpening), resizing and blurring in encoded space as image software does, and JPEG
+compression.
 """
 
 from __future__ import annotations
@@ -26,6 +28,11 @@ def degrade(
     noise: float = 0.0,
     gamma: float | None = None,
     jpeg_quality: int | None = None,
+    s_curve: float = 0.0,
+    saturation: float = 1.0,
+    sharpen: float = 0.0,
+    encoded_blur_px: float = 0.0,
+    resize=None,
 ) -> np.ndarray:
     """``image`` as a camera would deliver it, as float32 linear-light RGB (H, W, 3).
 
@@ -58,7 +65,17 @@ def degrade(
        decodes the file as sRGB, so the target carries the mismatch between a power-law
        camera and the sRGB curve (small for g = 2.2 except in the darks; ``g = 1``: a
        linear file read as sRGB).
-    8. JPEG (``jpeg_quality``, 1–100): the encoded values (sRGB, or the power law) go to
+    8. The camera's look, on the encoded values ``e`` (each clipped to [0, 1] after it):
+       an S-shaped tone curve ``e − s_curve · sin(2πe) / 2π`` (monotone for
+       ``0 <= s_curve < 1``: contrast × (1 + s_curve) in the mid-tones, crushed shadows
+       and highlights), a saturation boost ``luma + saturation · (e − luma)`` (Rec. 709
+       luma weights), and unsharp masking ``e + sharpen · (e − G₁.₅ * e)`` (a Gaussian of
+       1.5 px: halos beside dark isogyres).
+    9. Image software, on the encoded values: a Gaussian blur of ``encoded_blur_px``
+       (as Pillow's ``GaussianBlur`` and photo editors blur) and ``resize=(H, W)`` with
+       Pillow's Lanczos filter (anti-aliased when shrinking), in encoded space; an
+       (H, W) of another aspect ratio than the input's makes an anamorphic picture.
+    10. JPEG (``jpeg_quality``, 1–100): the encoded values (sRGB, or the power law) go to
        8 bits, through Pillow's JPEG encoder at that quality (its default 4:2:0 chroma
        subsampling) and decoder, in memory, and are decoded back to linear light as sRGB.
 
@@ -92,6 +109,21 @@ def degrade(
         raise ValueError(
             f"jpeg_quality must be an integer in 1..100 or None; got {jpeg_quality!r}"
         )
+    s_curve = _scalar(s_curve, "s_curve", nonnegative=True)
+    if s_curve >= 1.0:
+        raise ValueError(f"s_curve must be in [0, 1) (a monotone curve); got {s_curve!r}")
+    saturation = _scalar(saturation, "saturation", nonnegative=True)
+    sharpen = _scalar(sharpen, "sharpen", nonnegative=True)
+    encoded_blur_px = _scalar(encoded_blur_px, "encoded_blur_px", nonnegative=True)
+    if resize is not None:
+        size = np.asarray(resize) if _numeric(resize) else None
+        if (size is None or size.shape != (2,) or size.dtype.kind not in "iu"
+                or np.any(size < 1)):
+            raise ValueError(f"resize must be None or two positive integers (H, W); got "
+                             f"{resize!r}")
+        resize = (int(size[0]), int(size[1]))
+    look = s_curve > 0 or saturation != 1.0 or sharpen > 0
+    software = encoded_blur_px > 0 or resize is not None
     try:
         rng = np.random.default_rng(seed)
     except (TypeError, ValueError) as err:
@@ -106,13 +138,26 @@ def degrade(
     if noise > 0.0:
         x = x + rng.normal(0.0, noise, size=x.shape)
     x = np.clip(x, 0.0, 1.0)
-    if gamma is not None or jpeg_quality is not None:
+    if gamma is not None or jpeg_quality is not None or look or software:
         import colour
 
         encoded = (
             colour.cctf_encoding(x, function="sRGB") if gamma is None
             else x ** (1.0 / float(gamma))
         )
+        if s_curve > 0:
+            encoded = encoded - s_curve * np.sin(2 * np.pi * encoded) / (2 * np.pi)
+        if saturation != 1.0:
+            luma = encoded @ np.array([0.2126, 0.7152, 0.0722])
+            encoded = np.clip(luma[..., None] + saturation * (encoded - luma[..., None]),
+                              0.0, 1.0)
+        if sharpen > 0:
+            encoded = np.clip(encoded + sharpen * (encoded - _gaussian_blur(encoded, 1.5)),
+                              0.0, 1.0)
+        if encoded_blur_px > 0:
+            encoded = _gaussian_blur(encoded, encoded_blur_px)
+        if resize is not None:
+            encoded = _resize(encoded, resize)
         if jpeg_quality is not None:
             encoded = _jpeg_round_trip(encoded, int(jpeg_quality))
         x = colour.cctf_decoding(encoded, function="sRGB")
@@ -191,6 +236,18 @@ def _shift_axis(x: np.ndarray, s: float, axis: int) -> np.ndarray:
     shape[axis] = n
     f = f.reshape(shape)
     return (1.0 - f) * a + f * b
+
+
+def _resize(encoded: np.ndarray, size) -> np.ndarray:
+    """Encoded values (H, W, 3) resized to ``size`` = (H', W') with Pillow's Lanczos filter,
+    channel by channel in 32-bit float (no quantisation)."""
+    from PIL import Image
+
+    h, w = size
+    chans = [np.asarray(Image.fromarray(np.ascontiguousarray(encoded[..., c], np.float32))
+                        .resize((w, h), Image.Resampling.LANCZOS))
+             for c in range(encoded.shape[-1])]
+    return np.clip(np.stack(chans, axis=-1).astype(np.float64), 0.0, 1.0)
 
 
 def _jpeg_round_trip(encoded: np.ndarray, quality: int) -> np.ndarray:

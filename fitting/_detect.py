@@ -7,9 +7,11 @@ as the image is stored; the fits turn them into the conoscopic frame (+y up).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["detect_aperture", "detect_cross"]
+__all__ = ["detect_aperture", "detect_cross", "detect_rim", "ring_centre"]
 
 
 def _luminance(image):
@@ -124,3 +126,233 @@ def detect_cross(image, centre, radius, mask=None, polarizer_deg=None, step_deg=
             b, a = line[0][1], line[1][1]
             best = (score, p, c * a - s * b, s * a + c * b)
     return float(best[1]), (float(best[2]), float(best[3]))
+
+
+RIMS = ("whole", "clipped", "none")
+
+
+def _rim_points(lum, lit, valid):
+    """Lit pixels beyond which the image stays dark all the way to the frame's edge,
+    along the luminance's descent: candidate rim points ``(x, y)``. (Outside the aperture
+    nothing is lit; an isogyre's dark band is lit again beyond it.)"""
+    h, w = lum.shape
+    pad = np.pad(lit, 1, mode="edge")
+    edge = lit & valid & ~(pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:])
+    gy, gx = np.gradient(lum)
+    rows, cols = np.nonzero(edge)
+    g = np.hypot(gx[rows, cols], gy[rows, cols])
+    keep = g > 0
+    rows, cols, g = rows[keep], cols[keep], g[keep]
+    dx, dy = -gx[rows, cols] / g, -gy[rows, cols] / g
+    ok = np.ones(rows.size, bool)
+    steps = 0
+    for step in np.arange(2.0, 1.5 * max(h, w)):
+        x = cols + 0.5 + dx * step
+        y = rows + 0.5 + dy * step
+        inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+        if not (inside & ok).any():
+            break
+        xi = np.clip(x.astype(int), 0, w - 1)
+        yi = np.clip(y.astype(int), 0, h - 1)
+        ok &= ~inside | (~lit[yi, xi] & valid[yi, xi])
+        steps += 1
+    # at least 2 px of dark in the frame beyond the edge
+    x2, y2 = cols + 0.5 + dx * 3, rows + 0.5 + dy * 3
+    ok &= (x2 >= 0) & (x2 < w) & (y2 >= 0) & (y2 < h)
+    return cols[ok] + 0.5, rows[ok] + 0.5
+
+
+def _conic(px, py):
+    """Rows (N, 6) of the conic's design ``x², xy, y², x, y, 1``."""
+    return np.stack([px * px, px * py, py * py, px, py, np.ones_like(px)], axis=-1)
+
+
+def _ellipse_params(c):
+    """Centre, semi-axes and angle of the conic ``c`` (6,), or None if not an ellipse."""
+    a, b, cc, d, e, f = c
+    if not b * b - 4 * a * cc < 0:
+        return None
+    m = np.array([[2 * a, b], [b, 2 * cc]])
+    try:
+        x0, y0 = np.linalg.solve(m, [-d, -e])
+    except np.linalg.LinAlgError:
+        return None
+    f0 = a * x0 * x0 + b * x0 * y0 + cc * y0 * y0 + d * x0 + e * y0 + f
+    vals, vecs = np.linalg.eigh(np.array([[a, b / 2], [b / 2, cc]]))
+    if not (np.all(-f0 / vals > 0)):
+        return None
+    axes = np.sqrt(-f0 / vals)
+    angle = math.atan2(vecs[1, 0], vecs[0, 0])
+    return float(x0), float(y0), float(axes[0]), float(axes[1]), float(angle)
+
+
+def _ransac_ellipse(px, py, rng, tol, trials=500):
+    """An ellipse through most of the points ``(px, py)``: random 5-point conics (their
+    null space), scored by the Sampson distance (the algebraic error over its gradient,
+    a first-order geometric distance) within ``tol``; refitted on the best set's inliers.
+    ``(cx, cy, a, b, angle)`` or None."""
+    n = px.size
+    if n < 12:
+        return None
+    # centred and scaled coordinates keep the conic's design well conditioned
+    mx, my = px.mean(), py.mean()
+    sc = max(np.std(px), np.std(py), 1e-9)
+    x, y = (px - mx) / sc, (py - my) / sc
+    d = _conic(x, y)
+    best_in = None
+    for _ in range(trials):
+        idx = rng.choice(n, 5, replace=False)
+        c = np.linalg.svd(d[idx])[2][-1]
+        f = d @ c
+        gx = 2 * c[0] * x + c[1] * y + c[3]
+        gy = c[1] * x + 2 * c[2] * y + c[4]
+        dist = np.abs(f) / np.maximum(np.hypot(gx, gy), 1e-12) * sc
+        inl = dist < tol
+        if best_in is None or inl.sum() > best_in.sum():
+            if _ellipse_params(c) is not None:
+                best_in = inl
+    if best_in is None or best_in.sum() < 12:
+        return None
+    c = np.linalg.svd(d[best_in])[2][-1]
+    e = _ellipse_params(c)
+    if e is None:
+        return None
+    x0, y0, a, b, t = e
+    return x0 * sc + mx, y0 * sc + my, a * sc, b * sc, t
+
+
+def _ransac_circle(px, py, rng, tol, trials=300):
+    """A circle through most of the points: ``(cx, cy, r, r, 0, x_in, y_in)`` (as an
+    ellipse, with its inliers) or None."""
+    n = px.size
+    if n < 12:
+        return None
+    best = None
+    for _ in range(trials):
+        idx = rng.choice(n, 3, replace=False)
+        cx, cy, r = _fit_circle(px[idx], py[idx])
+        if not np.isfinite(r) or r <= 0:
+            continue
+        inl = np.abs(np.hypot(px - cx, py - cy) - r) < tol
+        if best is None or inl.sum() > best.sum():
+            best = inl
+    if best is None or best.sum() < 12:
+        return None
+    cx, cy, r = _fit_circle(px[best], py[best])
+    inl = np.abs(np.hypot(px - cx, py - cy) - r) < tol
+    return cx, cy, r, r, 0.0, px[inl], py[inl]
+
+
+def detect_rim(image, mask=None, seed=0):
+    """Whether the aperture's rim is in view, and where: ``(kind, (cx, cy, radius))`` with
+    ``kind`` ``"whole"`` (the rim inside the frame), ``"clipped"`` (cut by the frame) or
+    ``"none"`` (no rim in view: the lit field fills the frame), the circle then None;
+    ``radius`` is the geometric mean of the rim ellipse's semi-axes.
+
+    Rim points are lit pixels beyond which the image stays dark out to the frame's edge
+    (`_rim_points`); an ellipse (a resized photograph's rim; axis ratio below 1.5) is
+    fitted to them by RANSAC (`_ransac_ellipse`, tolerance 1 px + 1 % of the frame) and
+    believed where its arc in view spans at least 60°, with a dark
+    band beyond it (≥ 75 % of the pixels from 1.06 to 1.2 radii below the lit threshold,
+    in the brightest channel)
+    and a mostly lit band inside (≥ 40 % from 0.8 to 0.95 radii: the isogyres darken the
+    rest).
+    """
+    # the brightest channel: a deep blue or red ring is lit, outside the aperture none is
+    lum = _box_blur(np.asarray(image, float).max(axis=-1), 1)
+    h, w = lum.shape
+    valid = np.ones_like(lum, bool) if mask is None else np.asarray(mask) > 0
+    hi = np.percentile(lum[valid], 99)
+    lo = np.percentile(lum[valid], 5)
+    if not hi > lo:
+        raise ValueError("image: no lit aperture found (the image is uniform)")
+    lit = lum > lo + 0.12 * (hi - lo)
+    if (lit & valid).sum() < 20:
+        raise ValueError("image: no lit aperture found (the image is dark everywhere)")
+    px, py = _rim_points(lum, lit, valid)
+    if px.size < 12:
+        return "none", None
+    rng = np.random.default_rng(seed)
+    # a circle first (three points pin it, so an arc is enough), tolerant of a resized
+    # photograph's ellipse; an ellipse where the rim's inliers allow one
+    ellipse = _ransac_circle(px, py, rng, tol=1.0 + 0.025 * max(h, w))
+    if ellipse is None:
+        return "none", None
+    e2 = _ransac_ellipse(ellipse[5], ellipse[6], rng, tol=1.0 + 0.005 * max(h, w))
+    if e2 is not None and abs(math.log(math.sqrt(e2[2] * e2[3]) / ellipse[2])) < 0.2:
+        ellipse = e2
+    ellipse = ellipse[:5]
+    ex, ey, ea, eb, et = ellipse
+    if not (4 < min(ea, eb) and max(ea, eb) < 1.5 * min(ea, eb) and max(ea, eb) < 5 * max(h, w)):
+        return "none", None
+    # the bands' check, in the ellipse's own radius
+    yy, xx = np.mgrid[0:h, 0:w] + 0.5
+    c, s_ = np.cos(et), np.sin(et)
+    du, dv = (xx - ex) * c + (yy - ey) * s_, -(xx - ex) * s_ + (yy - ey) * c
+    rho = np.hypot(du / ea, dv / eb)
+    ang = np.arctan2(dv / eb, du / ea)
+    outer = valid & (rho > 1.06) & (rho < 1.2)
+    inner = valid & (rho > 0.8) & (rho < 0.95)
+    if outer.sum() < 12 or inner.sum() < 12:
+        return "none", None
+    sectors = np.unique(((ang[outer] + np.pi) / (np.pi / 18)).astype(int))
+    dark_beyond = 1.0 - lit[outer].mean()
+    lit_inside = lit[inner].mean()
+    if sectors.size < 6 or dark_beyond < 0.75 or lit_inside < 0.4:
+        return "none", None
+    # the ellipse's extent along x and y
+    half_x = np.hypot(ea * c, eb * s_)
+    half_y = np.hypot(ea * s_, eb * c)
+    cx, cy, r = ex, ey, float(np.sqrt(ea * eb))
+    inside = (cx - half_x >= -1 and cy - half_y >= -1 and cx + half_x <= w + 1
+              and cy + half_y <= h + 1)
+    return ("whole" if inside else "clipped"), (float(cx), float(cy), r)
+
+
+def ring_centre(image, mask=None, start=None, iterations=6):
+    """The centre of the isochromes: the point the colour gradients point at, ``(x, y)`` in
+    pixels (it may lie outside the frame).
+
+    Between crossed polars a uniaxial figure's spectrum is ``sin²2φ · sin²(πΓ/λ)``: the
+    isogyres scale every wavelength alike, so the chromaticity (r, g) = (R, G)/(R + G + B)
+    depends on the retardation alone, and its gradients are normal to the isochromes,
+    which ring the melatope. The point is the weighted least-squares intersection of the
+    gradient lines (a radial-symmetry centre), refined by reweighting: lines far from the
+    current centre count less (Cauchy weights at 10 % of the frame), and so do lines
+    through far pixels (their direction says less about the centre's position).
+    """
+    rgb = np.stack([_box_blur(np.asarray(image, float)[..., c], 1) for c in range(3)], -1)
+    s = rgb.sum(-1)
+    h, w = s.shape
+    valid = np.ones((h, w), bool) if mask is None else np.asarray(mask) > 0
+    bright = s > 0.1 * np.percentile(s[valid], 95)
+    chroma = rgb[..., :2] / np.maximum(s, 1e-9)[..., None]
+    gy, gx = np.gradient(chroma, axis=(0, 1))
+    t_xx = (gx * gx).sum(-1)
+    t_yy = (gy * gy).sum(-1)
+    t_xy = (gx * gy).sum(-1)
+    mag = t_xx + t_yy
+    sel = valid & bright & (mag > np.percentile(mag[valid & bright], 50)) if (
+        valid & bright).sum() > 20 else valid
+    yy, xx = np.mgrid[0:h, 0:w] + 0.5
+    px, py = xx[sel], yy[sel]
+    # the line through p along the gradient: (c − p) ⟂ the isochrome's tangent; its
+    # normal-projector is (|g|² I − g gᵀ) / |g|² summed over the two channels
+    a11, a22, a12 = (mag - t_xx)[sel], (mag - t_yy)[sel], -t_xy[sel]
+    b = s[sel]
+    c = np.array(start if start is not None else (w / 2, h / 2), float)
+    scale = 0.1 * max(h, w)
+    for _ in range(iterations):
+        dx, dy = c[0] - px, c[1] - py
+        dist2 = (a11 * dx * dx + 2 * a12 * dx * dy + a22 * dy * dy) / np.maximum(
+            mag[sel], 1e-30)
+        wgt = b / (1 + dist2 / scale**2) / np.maximum(np.hypot(dx, dy), 0.05 * scale)
+        m = np.array([[np.sum(wgt * a11), np.sum(wgt * a12)],
+                      [np.sum(wgt * a12), np.sum(wgt * a22)]])
+        rhs = np.array([np.sum(wgt * (a11 * px + a12 * py)),
+                        np.sum(wgt * (a12 * px + a22 * py))])
+        try:
+            c = np.linalg.solve(m + 1e-12 * np.trace(m) * np.eye(2), rhs)
+        except np.linalg.LinAlgError:
+            break
+    return float(c[0]), float(c[1])

@@ -16,7 +16,8 @@ The camera's response is solved in closed form inside the residual (variable
 projection), after the model's colours are clipped at 0 as a sensor clips them:
 per-channel gains (white balance and exposure) or a full 3 × 3 colour matrix, each
 optionally with a background (stray light) level and with modulators. A tone curve
-``q = pred^γ`` is a free parameter named ``"gamma"`` when the case adds it. The residual
+``q = pred^γ`` is a free parameter named ``"gamma"`` when the case adds it, and an
+S-shaped curve on the encoded values, ``e − τ sin(2πe)/2π``, one named ``"tone"``. The residual
 is ``sqrt(weight) · (camera(q) − target)`` in linear RGB, optionally through a robust
 loss.
 
@@ -38,6 +39,9 @@ import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
+from tsjax import srgb_decode, srgb_encode
+
+from . import _quality
 from ._params import Param, fixed_values, from_unconstrained, structure, to_unconstrained
 
 __all__ = ["Prediction", "Camera", "solve", "Solved"]
@@ -129,6 +133,9 @@ def camera_response(pred: Prediction, values, target, weight, camera: Camera):
     q = 0.5 * (x + jnp.sqrt(x * x + _CLIP_SOFTNESS**2))
     if "gamma" in values:
         q = jnp.exp(values["gamma"] * jnp.log(jnp.maximum(q, 1e-6)))
+    if "tone" in values:  # an S-shaped curve on the encoded values (a camera's "look")
+        e = srgb_encode(jnp.minimum(q, 1.0))
+        q = srgb_decode(e - values["tone"] * jnp.sin(2 * jnp.pi * e) / (2 * jnp.pi))
     if camera.colour == "none":
         return q, None
     if camera.colour == "matrix":
@@ -243,8 +250,8 @@ def _compiled(problem: Problem, names: tuple):
         values = from_unconstrained(spec, unravel(x), fixed)
         fitted, _ = camera_response(problem.model(values, data), values, target, weight,
                                     problem.camera)
-        return dict(x=x, result=sol.result._value, steps=sol.stats["num_steps"],
-                    cost=jnp.sum(r**2), jac=jac, derived=derive(x),
+        return dict(x=x, result=sol.result, steps=sol.stats["num_steps"],
+                    cost=jnp.sum(r**2), jac=jac, r=r, derived=derive(x),
                     djac=jax.jacfwd(derive)(x), fitted=fitted)
 
     # The refinement's render kernels are arithmetic-bound: on CPU prefer 512-bit vectors
@@ -264,7 +271,7 @@ class Solved(NamedTuple):
     derived: list[dict]       # reported quantities
     sigma: list[dict]         # their standard errors
     costs: np.ndarray
-    results: np.ndarray       # optx RESULTS codes
+    results: list             # optx RESULTS
     steps: np.ndarray
     dof: int
     start_costs: np.ndarray
@@ -273,7 +280,8 @@ class Solved(NamedTuple):
 
 def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: dict,
           camera: Camera | None = None, solver=None, max_steps: int = 80,
-          n_refine: int = 3, basins=None, rank_target=None, rank_starts=None) -> Solved:
+          n_refine: int = 3, basins=None, rank_target=None, rank_starts=None,
+          image_shape=None, prior_variance: float = 0.0, rank=None) -> Solved:
     """Fit ``model`` to ``target`` (M, 3) with per-sample ``weight`` (M,).
 
     ``starts`` holds, for every free parameter, an array (S,) of global-stage start values
@@ -284,7 +292,16 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
     ``rank_target`` and ``rank_starts`` (a dict of fit-unit values) optionally replace the
     target and some start values while the starts are ranked, not while they are refined
     — e.g. a blurred target and a matching blur, which tolerate a start's misplaced fine
-    detail that the sharp target would punish.
+    detail that the sharp target would punish. ``rank = (model, data, weight)``
+    optionally ranks with another model and data (a coarser grid, fewer wavelengths:
+    ``rank_target`` is then that model's target).
+
+    Standard errors: the delta method ``s² (JᵀJ)⁻¹`` (``s² = cost / dof``); where the
+    target is an image (``image_shape`` = (H, W), its samples row-major), the larger of
+    that and the spatial HAC sandwich (`fitting._quality.sandwich_covariance`, a Bartlett
+    kernel 4 × the residual's correlation length wide), which allows for residuals that
+    neighbouring pixels share (blur, resampling, JPEG, model error). ``prior_variance``:
+    the variance of a prior row's pseudo-observation.
     """
     camera = Camera() if camera is None else camera
     if solver is None:
@@ -315,7 +332,15 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
             for n, v in rank_starts.items()}})
         x_rank = jnp.stack([ranked[n] for n in names], axis=-1)
     t_rank = target if rank_target is None else jnp.asarray(rank_target, float)
-    start_costs = np.asarray(costs_fn(x_rank, data, t_rank, weight, fixed))
+    if n_starts == 1:  # nothing to rank (a refinement from a solution)
+        start_costs = np.zeros(1)
+    elif rank is not None:
+        r_model, r_data, r_weight = rank
+        r_costs = _compiled(problem._replace(model=r_model), names)[0]
+        start_costs = np.asarray(r_costs(x_rank, r_data, t_rank, jnp.asarray(r_weight, float),
+                                         fixed))
+    else:
+        start_costs = np.asarray(costs_fn(x_rank, data, t_rank, weight, fixed))
     order = np.argsort(np.where(np.isfinite(start_costs), start_costs, np.inf), kind="stable")
     if basins is not None:
         labels = np.asarray(basins)[order]
@@ -331,27 +356,33 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
         y = {n: run["x"][i] for i, n in enumerate(names)}
         values.append({n: float(v) for n, v in jax.device_get(from_unconstrained(
             spec, {n: jnp.asarray(v) for n, v in y.items()}, fixed)).items()})
-        jac = np.asarray(run["jac"])
-        cov = float(run["cost"]) / dof * np.linalg.pinv(jac.T @ jac)
+        jac = np.asarray(run["jac"], float)
+        covs = [float(run["cost"]) / dof * np.linalg.pinv(jac.T @ jac)]
+        if image_shape is not None:
+            h, w = image_shape
+            r = np.asarray(run["r"], float)
+            corr = _quality.correlation_length(r[:3 * h * w].reshape(h, w, 3),
+                                               np.asarray(weight).reshape(h, w))
+            bandwidth = min(max(2.0, 4.0 * corr), min(h, w) / 3)
+            covs.append(_quality.sandwich_covariance(jac, r, (h, w), bandwidth,
+                                                     prior_variance))
         derived.append({k: float(v) for k, v in run["derived"].items()})
-        sigma.append({k: float(np.sqrt(max(np.asarray(g) @ cov @ np.asarray(g), 0.0)))
+        sigma.append({k: float(np.sqrt(max([max(np.asarray(g) @ c @ np.asarray(g), 0.0)
+                                            for c in covs])))
                       for k, g in run["djac"].items()})
     return Solved(values, derived, sigma, np.array([float(o["cost"]) for o in runs]),
-                  np.array([int(o["result"]) for o in runs]),
+                  [o["result"] for o in runs],
                   np.array([int(o["steps"]) for o in runs]), dof, start_costs,
                   [np.asarray(o["fitted"]) for o in runs])
 
 
-def result_message(code: int) -> str:
-    """The solver's words for its result code (equinox enumerations keep them by index)."""
-    if successful(code):
+def result_message(result) -> str:
+    """The solver's words for its result (``optx.RESULTS[result]``)."""
+    if successful(result):
         return "converged"
-    try:
-        return optx.RESULTS._index_to_message[int(code)] or f"solver result {int(code)}"
-    except (AttributeError, IndexError, KeyError, TypeError):
-        return f"solver result {int(code)} (not converged)"
+    return optx.RESULTS[result] or "not converged"
 
 
-def successful(code: int) -> bool:
-    return int(code) == int(optx.RESULTS.successful._value)
+def successful(result) -> bool:
+    return bool(result == optx.RESULTS.successful)
 

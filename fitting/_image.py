@@ -36,7 +36,8 @@ _TIFF_MAGIC = (b"II*\x00", b"MM\x00*", b"II+\x00", b"MM\x00+")
 _ARRAY_SHAPES = "(H, W), (H, W, 1), (H, W, 3) or (H, W, 4)"
 
 
-def load_image(path_or_array, *, linear: bool = False, page: int | None = None) -> np.ndarray:
+def load_image(path_or_array, *, linear: bool = False, page: int | None = None,
+               white_level=None) -> np.ndarray:
     """One image as float32 linear-light RGB, shape (H, W, 3), values in [0, 1].
 
     Args:
@@ -55,6 +56,13 @@ def load_image(path_or_array, *, linear: bool = False, page: int | None = None) 
             angles, or channels stored as pages) and the first alone is rarely what is
             meant: pass ``page`` or use :func:`load_stack`. Other formats default to their
             first frame (a camera JPEG's extra frames are previews).
+        white_level: the integer value of full scale: None (the dtype's maximum: 255,
+            65535), an integer (a 12-bit camera writing into 16-bit files: 4095), or
+            ``"auto"``: the smallest of 2¹⁰ − 1, 2¹² − 1, 2¹⁴ − 1 and the dtype's maximum
+            that no pixel exceeds. Values above it raise.
+
+    A JPEG's EXIF orientation (phones and cameras store a turned picture that way) is
+    applied, as a viewer shows the picture.
 
     Returns:
         float32 array (H, W, 3) in [0, 1], linear light, a new array (never a view of the
@@ -68,8 +76,9 @@ def load_image(path_or_array, *, linear: bool = False, page: int | None = None) 
             range, a page given with an array, or a multi-page TIFF without one.
 
     A 16-bit RGB(A) PNG keeps all 16 bits (Pillow alone would keep 8). A 12-bit camera
-    that writes into 16-bit containers gives values up to 4095 / 65535: its images come
-    out dark, by a constant factor that a fit's exposure absorbs when ``linear=True``.
+    that writes into 16-bit containers gives values up to 4095: without ``white_level``
+    its images come out dark (by a constant factor for linear data, which a fit's
+    exposure absorbs; not for sRGB-encoded ones).
     """
     linear = _check_linear(linear)
     if _is_path(path_or_array):
@@ -86,9 +95,32 @@ def load_image(path_or_array, *, linear: bool = False, page: int | None = None) 
                 f"{a.shape}: a stack of images goes to load_stack"
             )
         raw = _array_channels(a, where)
-    rgb = _to_linear_rgb(raw, where, linear)
+    rgb = _to_linear_rgb(raw, where, linear, _white_level(white_level, raw))
     _check_not_constant(rgb, where)
     return rgb
+
+
+def _white_level(white_level, raw):
+    """The full-scale integer value of ``raw`` (None: its dtype's maximum)."""
+    if white_level is None or raw.dtype.kind not in "iu":
+        if white_level is not None and raw.dtype.kind not in "iu":
+            raise ValueError(f"white_level applies to integer images; got {raw.dtype} data")
+        return None
+    top = int(np.iinfo(raw.dtype).max)
+    peak = int(raw.max())
+    if isinstance(white_level, str):
+        if white_level != "auto":
+            raise ValueError(f"white_level must be None, an integer or 'auto'; got "
+                             f"{white_level!r}")
+        return next(v for v in (2**10 - 1, 2**12 - 1, 2**14 - 1, top) if v >= peak)
+    if isinstance(white_level, (bool, np.bool_)) or not isinstance(
+            white_level, (int, np.integer)) or not 0 < white_level <= top:
+        raise ValueError(f"white_level must be an integer in 1..{top} for {raw.dtype} "
+                         f"data, None or 'auto'; got {white_level!r}")
+    if peak > white_level:
+        raise ValueError(f"white_level={white_level} is below the image's largest value "
+                         f"({peak}): nothing is clipped")
+    return int(white_level)
 
 
 def load_stack(path_or_arrays, *, linear: bool = False) -> np.ndarray:
@@ -203,16 +235,19 @@ def _array_channels(a: np.ndarray, where: str) -> np.ndarray:
     return a[:, :, :3] if a.shape[-1] == 4 else a
 
 
-def _to_linear_rgb(raw: np.ndarray, where: str, linear: bool) -> np.ndarray:
+def _to_linear_rgb(raw: np.ndarray, where: str, linear: bool, white_level=None) -> np.ndarray:
     """(H, W, 3) float32 linear light of a raw (H, W, C) image, C in 1, 3, under the
-    module's scaling rules."""
+    module's scaling rules (integers over ``white_level``, default their dtype's
+    maximum)."""
     import colour
 
     def decode(x):
         return x if linear else colour.cctf_decoding(x, function="sRGB")
 
     kind = raw.dtype.kind
-    if kind == "b" or raw.dtype in (np.uint8, np.uint16):
+    if white_level is not None:
+        out = decode(raw / float(white_level)).astype(np.float32)
+    elif kind == "b" or raw.dtype in (np.uint8, np.uint16):
         top = 1 if kind == "b" else np.iinfo(raw.dtype).max
         lut = decode(np.arange(top + 1, dtype=np.float64) / top).astype(np.float32)
         out = lut[raw.view(np.uint8) if kind == "b" else raw]  # a bool index would mask
@@ -369,7 +404,8 @@ def _read_pillow(p: pathlib.Path, where: str, *, page, every_page) -> list[np.nd
                 im.load()
             except Exception as err:  # noqa: BLE001 - truncated or corrupt data
                 raise ValueError(f"{here}: cannot decode '{p}': {err}") from err
-            out.append(_pillow_frame(im, rawmode, p, here, single=n == 1))
+            frame = _pillow_frame(im, rawmode, p, here, single=n == 1)
+            out.append(_exif_oriented(im, frame))
         return out
 
 
@@ -403,6 +439,24 @@ def _pillow_frame(im, rawmode, p: pathlib.Path, where: str, *, single: bool) -> 
         f"{where}: '{p}' has colour mode {mode}, which is not supported (use grey, RGB "
         "or RGBA)"
     )
+
+
+def _exif_oriented(im, frame: np.ndarray) -> np.ndarray:
+    """``frame`` (H, W, C) turned as the image's EXIF orientation says (a phone's or a
+    camera's picture taken on its side), as `PIL.ImageOps.exif_transpose` does."""
+    try:
+        orientation = im.getexif().get(0x0112, 1)
+    except Exception:  # noqa: BLE001 - unreadable EXIF: no orientation
+        return frame
+    ops = {2: lambda a: a[:, ::-1],                      # mirrored left-right
+           3: lambda a: a[::-1, ::-1],                   # turned 180°
+           4: lambda a: a[::-1],                         # mirrored top-bottom
+           5: lambda a: a.swapaxes(0, 1),                # transposed
+           6: lambda a: np.rot90(a, -1),                 # turned 90° clockwise to view
+           7: lambda a: a.swapaxes(0, 1)[::-1, ::-1],    # transversed
+           8: lambda a: np.rot90(a, 1)}                  # turned 90° anticlockwise
+    op = ops.get(int(orientation))
+    return frame if op is None else np.ascontiguousarray(op(frame))
 
 
 def _tile_rawmode(im):

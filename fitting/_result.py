@@ -54,6 +54,13 @@ class FitResult:
         high_order: True where the retardation is past what the colours pin down: then
             ``retardation_nm`` is a lower bound.
         notes: what the fit could not tell (ambiguities), in words.
+        quality: how well the fit explains its target (`fitting._quality.Quality`: R²,
+            χ² against the image's own noise, the residual's correlation length, the
+            effective number of independent pixels, a verdict ``"good"``/``"fair"``/
+            ``"poor"`` and its reasons), where measured.
+        geometry: the photograph's geometry as the fit saw it (conoscopic: ``rim`` —
+            ``"whole"``, ``"clipped"``, ``"none"`` or ``"given"`` —, the working ``grid``,
+            its ``cell_px`` (rows, columns) and the ``frame`` (H, W)), where measured.
     """
 
     kind: str
@@ -72,6 +79,8 @@ class FitResult:
     sign_evidence: float | None = None
     high_order: bool = False
     notes: tuple = ()
+    quality: object = None
+    geometry: dict | None = None
 
     def _get(self, name):
         return self.params.get(name)
@@ -124,11 +133,20 @@ class FitResult:
             message=self.message, steps=self.steps, alternatives=self.alternatives,
             sign=self.sign, sign_evidence=self.sign_evidence, high_order=self.high_order,
             notes=list(self.notes),
+            quality=None if self.quality is None else self.quality.to_dict(),
+            geometry=self.geometry,
         ))
 
     def __str__(self):
-        lines = [f"{self.kind} fit: {'converged' if self.success else 'NOT converged'} "
+        lines = [f"{self.kind} fit: {'converged' if self.success else 'NOT BELIEVED'} "
                  f"({self.steps} steps, cost {self.cost:.4g})"]
+        if not self.success:
+            lines.append(f"  {self.message}")
+        if self.quality is not None:
+            q = self.quality
+            lines.append(f"  quality {q.verdict}: R² {q.r2:.3f}, χ² {q.chi2_reduced:.3g} × the "
+                         f"image's noise ({q.noise:.2g}), residuals correlated over "
+                         f"{q.correlation_px:.2g} px")
         for k in self.fitted_api_keys():
             v, s = self.params[k], self.uncertainty.get(k, 0.0)
             if v is not None:
@@ -166,8 +184,10 @@ class FitResult:
         for i, (img, title) in enumerate([(show(t), "target"), (show(r), "fit"),
                                           (res / scale, f"|residual| (× {1 / scale:.3g})")]):
             ax = fig.add_subplot(1, 3, i + 1)
+            # a working grid's cells are the photograph's rectangles: show its aspect
+            cell = (self.geometry or {}).get("cell_px", (1.0, 1.0))
             ax.imshow(np.clip(img, 0, 1), interpolation="nearest", aspect="auto" if
-                      self.kind == "orthoscopic" else "equal")
+                      self.kind == "orthoscopic" else cell[0] / cell[1])
             ax.set_title(title)
             ax.set_xticks([])
             ax.set_yticks([])

@@ -274,6 +274,25 @@ def test_fit_conoscopic_writes_report_and_plot(targets, tmp_path):
     assert png(tmp_path / "fit.png").shape[:2] == (360, 1000)
 
 
+def test_fit_conoscopic_takes_indices_for_a_crystal_not_in_the_list(targets, tmp_path):
+    """--n-o/--n-e as render takes them (α-BBO, synthetic plates): calcite's indices at
+    550 nm stand in for the mineral; the report carries them and the fit's quality."""
+    folder, _, _ = targets
+    cal = tsjax.mineral("calcite")
+    n_o, n_e = float(cal.n_o(550.0)), float(cal.n_e(550.0))
+    r = ok(cli("fit", "conoscopic", folder / "figure.png", "--n-o", n_o, "--n-e", n_e,
+               "--thickness-um", CONOSCOPIC["thickness_um"], "--wavelength-bins", 16,
+               "--report", "fit.json", "--plot", "fit.png", cwd=tmp_path))
+    report = json.loads((tmp_path / "fit.json").read_text())
+    assert report["input"]["n_o"] == pytest.approx(n_o)
+    assert abs(report["params"]["tilt_deg"] - CONOSCOPIC["tilt_deg"]) < 1.0
+    assert report["quality"]["verdict"] in ("good", "fair", "poor")
+    assert 0 < report["quality"]["r2"] <= 1
+    assert "quality" in r.stdout
+    bad = cli("fit", "conoscopic", folder / "figure.png", "--n-o", n_o, cwd=tmp_path)
+    assert bad.returncode == 2 and "--n-o and --n-e go together" in bad.stderr
+
+
 def _retardation_nm(material, thickness_um, tilt_deg, wavelength_nm=550.0):
     n_o, n_e = float(material.n_o(wavelength_nm)), float(material.n_e(wavelength_nm))
     t = math.radians(tilt_deg)

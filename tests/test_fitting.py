@@ -183,10 +183,17 @@ def test_conoscopic_fit_without_material_or_plate_leaves_the_sign_open(calcite_f
     assert "n_mean" in r.fitted and "birefringence_thickness_nm" in r.params
     assert "thickness_um" not in r.params and "birefringence" not in r.params
     assert angle_error(r.azimuth_deg, 35.0) < 2.0, r.params
-    # both signs are fitted, so a negative crystal's index model does not bias the tilt
-    assert abs(r.tilt_deg - 10.0) < 0.5, r.params
+    # both signs are fitted and the figure cannot tell them apart: the tilt is reported
+    # midway between their index models (n_o = n ∓ |Δn|/2 in K = n_o sin t), with half the
+    # spread in its error, which then covers the truth
+    assert any("midway between the two optic signs" in n for n in r.notes)
+    assert abs(r.tilt_deg - 10.0) < 1.0, r.params
+    assert 0.2 < r.uncertainty["tilt_deg"] < 1.0
+    assert abs(r.tilt_deg - 10.0) < 3 * r.uncertainty["tilt_deg"]
     dn = abs(float(CALCITE.birefringence(550.0)))
-    assert abs(r.params["birefringence_thickness_nm"] / (30e3 * dn) - 1) < 0.03, r.params
+    g, sg = r.params["birefringence_thickness_nm"], r.uncertainty["birefringence_thickness_nm"]
+    assert abs(g / (30e3 * dn) - 1) < 0.12, r.params
+    assert abs(g - 30e3 * dn) < 3 * sg
 
 
 @pytest.fixture(scope="module", params=[("quartz", 30.0, "+"), ("calcite", 30.0, "-")],
@@ -230,9 +237,13 @@ def test_conoscopic_known_material_and_thickness_holds_the_thickness(monkeypatch
 def test_conoscopic_result_object(calcite_fit, tmp_path):
     r = calcite_fit
     assert r.kind == "conoscopic"
-    h, w = FRAME[0] // 3, FRAME[1] // 3  # the working resolution of this frame
-    assert r.rendered.shape == r.target.shape == r.residual.shape == (h, w, 3)
-    assert r.weight.shape == (h, w)
+    g = r.geometry["grid"]  # the last working grid, chosen by the ring density
+    assert g in fitting._working.GRIDS
+    assert r.geometry["frame"] == FRAME and r.geometry["rim"] == "whole"
+    assert r.geometry["cell_px"] == pytest.approx((FRAME[0] / g, FRAME[1] / g))
+    assert r.rendered.shape == r.target.shape == r.residual.shape == (g, g, 3)
+    assert r.weight.shape == (g, g)
+    assert r.quality.verdict == "good" and r.quality.r2 > 0.95
     assert np.all(r.residual[r.weight == 0] == 0)
     for name in ("tilt_deg", "azimuth_deg", "retardation_nm", "thickness_um",
                  "polarizer_deg", "birefringence"):

@@ -412,3 +412,43 @@ def test_degrade_bad_settings_raise_value_errors_naming_the_argument():
             arg = v if name == "image" else img
             with pytest.raises(ValueError, match=name):
                 fitting.degrade(arg, **kw)
+
+
+# --------------------------------------------------------------------------- photographs
+
+
+@pytest.mark.parametrize("orientation", range(1, 9))
+def test_load_image_honours_the_exif_orientation(tmp_path, orientation):
+    """A phone's picture taken on its side: turned as Pillow's ImageOps.exif_transpose
+    (what a viewer shows) turns it."""
+    from PIL import Image, ImageOps
+
+    rng = np.random.default_rng(orientation)
+    a = rng.integers(0, 256, (6, 9, 3), dtype=np.uint8)
+    im = Image.fromarray(a)
+    exif = im.getexif()
+    exif[0x0112] = orientation
+    path = tmp_path / "phone.jpg"
+    im.save(path, exif=exif, quality=100)
+    with Image.open(path) as im2:
+        want = np.asarray(ImageOps.exif_transpose(im2))
+    got = fitting.load_image(path)
+    np.testing.assert_array_equal(got, fitting.load_image(want))
+    assert got.shape[:2] == ((9, 6) if orientation >= 5 else (6, 9))
+
+
+def test_load_image_white_level_for_12_bit_data():
+    rng = np.random.default_rng(0)
+    raw = rng.integers(0, 4096, (8, 8, 3)).astype(np.uint16)
+    raw[0, 0] = 4095
+    full = fitting.load_image(raw, linear=True, white_level=4095)
+    assert full.max() == 1.0
+    np.testing.assert_allclose(full, raw / 4095.0, rtol=1e-6)
+    np.testing.assert_array_equal(fitting.load_image(raw, linear=True, white_level="auto"),
+                                  full)
+    with pytest.raises(ValueError, match="white_level"):
+        fitting.load_image(raw, white_level=1000)   # below the data: nothing is clipped
+    with pytest.raises(ValueError, match="white_level"):
+        fitting.load_image(raw, white_level="max")
+    with pytest.raises(ValueError, match="white_level"):
+        fitting.load_image(raw.astype(np.float32) / 4095, white_level=4095)

@@ -8,6 +8,7 @@ from ._accessory import ACCESSORIES, Accessory, QuartzWedge, RetarderPlate
 from ._colour import (
     SPECTRAL_RANGE_NM,
     spectrum_to_xyz,
+    srgb_decode,
     srgb_encode,
     white_xyz,
     xyz_to_lab,
@@ -42,6 +43,7 @@ __all__ = [
     "SPECTRAL_RANGE_NM",
     "spectrum_to_xyz",
     "srgb_encode",
+    "srgb_decode",
     "white_xyz",
     "xyz_to_lab",
     "xyz_to_linear_srgb",

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from types import SimpleNamespace
 
@@ -30,8 +31,8 @@ from ._cli import (
 )
 
 FIT_ACCESSORIES = ("none", "gypsum", "mica")
-CONOSCOPIC_FIXED = ("centre_x", "centre_y", "radius_px", "blur_px", "tilt_deg",
-                    "azimuth_deg", "n_mean")
+CONOSCOPIC_FIXED = ("centre_x", "centre_y", "radius_px", "blur_px", "blur_encoded_px",
+                    "aspect", "shear", "tilt_deg", "azimuth_deg", "n_mean")
 
 # ------------------------------------------------------------------------------------------
 # shared pieces
@@ -139,6 +140,9 @@ def _fit_and_write(args, kind, do_fit, inputs):
         bar.done()
     print(fit)
     print(f"wrote {args.report} and {args.plot} in {time.perf_counter() - t0:.1f} s")
+    if not fit.success:
+        print(f"tsjax: warning: the fit is not to be believed: {fit.message}",
+              file=sys.stderr)
     return 0
 
 
@@ -160,17 +164,35 @@ def run_fit_conoscopic(args) -> int:
     mask = None if args.mask is None else _load_mask(args.mask, image.shape[:2])
     if args.mounting == "none":
         known["mounting"] = None
+    material = args.mineral
+    if (args.n_o is None) != (args.n_e is None):
+        raise CLIError("--n-o and --n-e go together")
+    if args.n_o is not None:
+        if args.mineral is not None:
+            raise CLIError("give --mineral or --n-o/--n-e, not both")
+        for flag, v in (("--n-o", args.n_o), ("--n-e", args.n_e)):
+            if v < 1:
+                raise CLIError(f"{flag} must be >= 1, got {v:g}")
+        if args.n_o == args.n_e:
+            raise CLIError("--n-o and --n-e are equal: an isotropic crystal has no figure")
+        import tsjax
+
+        material = tsjax.UniaxialMaterial(n_o=args.n_o, n_e=args.n_e,
+                                          name=f"n_o={args.n_o:g}, n_e={args.n_e:g}")
 
     def do_fit():
         return fitting.fit_conoscopic(
-            image, material=args.mineral, thickness_um=args.thickness_um, na=args.na,
+            image, material=material, thickness_um=args.thickness_um, na=args.na,
+            aperture=args.aperture, camera=args.camera,
             polarizer_deg=args.polarizer_deg, accessory=_accessory(args.accessory),
             mask=mask, colour=args.colour, gamma=args.gamma, background=args.background,
             vignetting=args.vignetting, robust=args.robust, illuminant=args.illuminant,
             wavelength_bins=args.wavelength_bins, max_steps=args.max_steps, **known)
 
     inputs = dict(command=command_line(args), image=os.path.abspath(args.image),
-                  mineral=args.mineral, thickness_um=args.thickness_um, na=args.na,
+                  mineral=args.mineral, n_o=args.n_o, n_e=args.n_e,
+                  thickness_um=args.thickness_um, na=args.na, aperture=args.aperture,
+                  camera=args.camera,
                   accessory=_accessory(args.accessory), mask=args.mask,
                   polarizer_deg=args.polarizer_deg,
                   fixed={k: v for k, v in known.items() if k != "mounting"} or None)
@@ -389,6 +411,11 @@ def _add_fit_common(p, *, conoscopic):
                    help="the material, if known (a tsjax mineral name)")
     s.add_argument("--thickness-um", type=positive_float, metavar="D",
                    help="the section's thickness, if known")
+    if conoscopic:
+        s.add_argument("--n-o", type=finite_float, metavar="N",
+                       help="ordinary index, constant over the spectrum (with --n-e, for a "
+                            "crystal not in the mineral list, e.g. alpha-BBO)")
+        s.add_argument("--n-e", type=finite_float, metavar="N", help="extraordinary index")
     m = p.add_argument_group("microscope and camera")
     m.add_argument("--polarizer-deg", type=finite_float, metavar="DEG",
                    default=None if conoscopic else 0.0,
@@ -437,7 +464,14 @@ def register(sub) -> None:
                    help="the conoscope's numerical aperture (the aperture circle's edge)")
     c.add_argument("--accessory", choices=FIT_ACCESSORIES, default="none",
                    help="the plate in the tube (gypsum: the optic sign is fitted)")
+    c.add_argument("--aperture", choices=("auto", "visible", "outside"), default="auto",
+                   help="where the aperture's rim is: detected, in view, or outside the "
+                        "frame (the axis then at the frame's centre)")
     m, f = _add_fit_common(c, conoscopic=True)
+    m.add_argument("--camera", choices=("auto", "simple", "rich"), default="auto",
+                   help="the camera model: gains and blur (simple), plus a colour matrix "
+                        "and tone curves (rich), or the rich one where the simple one "
+                        "leaves structured residuals (auto)")
     m.add_argument("--gamma", action="store_true", help="fit a tone curve")
     m.add_argument("--no-background", dest="background", action="store_false",
                    help="no background (stray light) level")

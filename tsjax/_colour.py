@@ -285,6 +285,14 @@ def srgb_encode(linear):
     return jnp.where(small, 12.92 * linear, 1.055 * safe ** (1 / 2.4) - 0.055)
 
 
+def srgb_decode(encoded):
+    """The inverse of `srgb_encode`: encoded sRGB values → linear light (gradient finite
+    everywhere; negative inputs stay on the linear segment)."""
+    small = encoded <= 0.04045
+    safe = jnp.where(small, 1.0, encoded)
+    return jnp.where(small, encoded / 12.92, ((safe + 0.055) / 1.055) ** 2.4)
+
+
 def xyz_to_srgb(xyz):
     """Encoded sRGB in [0, 1], (..., 3). Colours outside the sRGB gamut are clipped in
     linear RGB before encoding (they are the saturated high-order colours' extremes)."""
