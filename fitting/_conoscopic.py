@@ -527,7 +527,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                        gr_.x, gr_.y)
         top = min(_MAX_ORDER, _resolved_orders(bins or wavelength_bins))
         gr_ = gr_._replace(weight=gr_.weight * np.clip(top + 1.0 - m, 0.0, 1.0))
-        sp = {n: Param(solved.values[0].get(n, p.value), p.free, p.kind)
+        sp = {n: Param(_inside(p.kind, solved.values[0].get(n, p.value)), p.free, p.kind)
               for n, p in spec_.items()}
         sol = solve(Bound(_model, st_), derive, sp, d_, jnp.asarray(gr_.image.reshape(-1, 3),
                     float), jnp.asarray(gr_.weight.reshape(-1), float), {}, camera=camera_,
@@ -672,6 +672,19 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         sign_evidence=sign_evidence, high_order=False, notes=tuple(notes), quality=quality,
         geometry=geometry,
     )
+
+
+def _inside(kind, value):
+    """A solution's value as a start: a bounded one that rounding put on its bound moved
+    just inside it, a positive one kept positive."""
+    if isinstance(kind, tuple) and kind[0] == "bounded":
+        eps = 1e-5 * (kind[2] - kind[1])
+        return min(max(value, kind[1] + eps), kind[2] - eps)
+    if kind == "log":
+        return max(value, 1e-30)
+    if kind == "square":
+        return max(value, 0.0)
+    return value
 
 
 def _orders(p, na, n, xs, ys):
