@@ -42,7 +42,6 @@ from ._result import FitResult
 
 __all__ = ["fit_conoscopic"]
 
-_DEBUG = []  # a list to which a fit appends its intermediate stages when it is not empty
 _REFERENCE_NM = 550.0  # where retardation and birefringence are reported
 _EDGE_CELLS = 0.35     # softness of the aperture edge, working cells
 _BLUR_TAPS = 4         # half-width of the blur kernel, working cells
@@ -540,9 +539,6 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         return _quality.goodness(gr_.image, sol.fitted[0].reshape(g, g, 3), gr_.weight,
                                  sum(p.free for p in sp.values()))
 
-    if _DEBUG:
-        _DEBUG.append(dict(window=window, period=period, coarse=best, gr=gr, melatopes=melatopes,
-                           ring=(rx, ry), cross=(p0, mu, mv)))
     quality = quality_of(gr, best, coarse_spec)
     structured = quality.verdict != "good" or quality.chi2_reduced > _STRUCTURED_CHI2
     fine_cam, fine_spec, fine_start = cam, spec, best

@@ -59,6 +59,24 @@ class CLIError(Exception):
     """A bad argument found while running a command: printed on one line, exit 2."""
 
 
+def indices_material(args):
+    """The material of ``--n-o``/``--n-e`` (constant indices), or None where they are not
+    given; CLIError where only one is, with ``--mineral`` too, or below 1."""
+    if (args.n_o is None) != (args.n_e is None):
+        raise CLIError("--n-o and --n-e go together")
+    if args.n_o is None:
+        return None
+    if args.mineral is not None:
+        raise CLIError("give --mineral or --n-o/--n-e, not both")
+    for flag, v in (("--n-o", args.n_o), ("--n-e", args.n_e)):
+        if v < 1:
+            raise CLIError(f"{flag} must be >= 1, got {v:g}")
+    import tsjax
+
+    return tsjax.UniaxialMaterial(n_o=args.n_o, n_e=args.n_e,
+                                  name=f"n_o={args.n_o:g}, n_e={args.n_e:g}")
+
+
 class _Formatter(argparse.RawDescriptionHelpFormatter):
     """Keeps the epilogs' examples as written and adds "(default: …)" where a default is
     worth stating (not None, False or a suppressed one)."""

@@ -20,6 +20,7 @@ from ._cli import (
     command_line,
     existing_file,
     finite_float,
+    indices_material,
     names_list,
     nonnegative_float,
     nonnegative_int,
@@ -164,21 +165,10 @@ def run_fit_conoscopic(args) -> int:
     mask = None if args.mask is None else _load_mask(args.mask, image.shape[:2])
     if args.mounting == "none":
         known["mounting"] = None
-    material = args.mineral
-    if (args.n_o is None) != (args.n_e is None):
-        raise CLIError("--n-o and --n-e go together")
-    if args.n_o is not None:
-        if args.mineral is not None:
-            raise CLIError("give --mineral or --n-o/--n-e, not both")
-        for flag, v in (("--n-o", args.n_o), ("--n-e", args.n_e)):
-            if v < 1:
-                raise CLIError(f"{flag} must be >= 1, got {v:g}")
-        if args.n_o == args.n_e:
-            raise CLIError("--n-o and --n-e are equal: an isotropic crystal has no figure")
-        import tsjax
-
-        material = tsjax.UniaxialMaterial(n_o=args.n_o, n_e=args.n_e,
-                                          name=f"n_o={args.n_o:g}, n_e={args.n_e:g}")
+    material = indices_material(args)
+    if material is not None and args.n_o == args.n_e:
+        raise CLIError("--n-o and --n-e are equal: an isotropic crystal has no figure")
+    material = args.mineral if material is None else material
 
     def do_fit():
         return fitting.fit_conoscopic(

@@ -16,6 +16,7 @@ from ._cli import (
     finite_float,
     floats_list,
     image_size,
+    indices_material,
     names_list,
     nonnegative_float,
     nonnegative_int,
@@ -82,16 +83,9 @@ def run_demo(args) -> int:
 def _material(args):
     import tsjax
 
-    if (args.n_o is None) != (args.n_e is None):
-        raise CLIError("--n-o and --n-e go together")
-    if args.n_o is not None:
-        if args.mineral is not None:
-            raise CLIError("give --mineral or --n-o/--n-e, not both")
-        for flag, v in (("--n-o", args.n_o), ("--n-e", args.n_e)):
-            if v < 1:
-                raise CLIError(f"{flag} must be >= 1, got {v:g}")
-        return tsjax.UniaxialMaterial(n_o=args.n_o, n_e=args.n_e,
-                                      name=f"n_o={args.n_o:g}, n_e={args.n_e:g}")
+    material = indices_material(args)
+    if material is not None:
+        return material
     try:
         return tsjax.mineral(args.mineral or "calcite")
     except ValueError:
