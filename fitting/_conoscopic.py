@@ -655,6 +655,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                                verdict="poor" if not believable else quality.verdict)
     converged = successful(final.results[0])
     message = result_message(final.results[0])
+    if not believable:
+        message = "not believable: " + "; ".join(reasons)
     g_final = gr_final.image.shape[0]
     geometry = dict(rim=rim, grid=g_final, cell_px=tuple(float(c) for c in gr_final.cell),
                     frame=(h0, w0), search_window=window)
