@@ -196,3 +196,17 @@ def test_fit_conoscopic_refuses_bad_photograph_options(outside):
             fitting.fit_conoscopic(img, material="calcite", **kwargs)
     with pytest.raises(ValueError, match="no aperture rim"):
         fitting.fit_conoscopic(img, material="calcite", aperture="visible")
+
+
+def test_the_host_order_map_uses_the_fit_s_affine_pupil():
+    """`_orders` (numpy, picks the grid and the order mask) and `_pupil` (the traced model)
+    map pixels to the pupil alike: the order at the melatope is 0, and ρ agrees."""
+    from fitting import _conoscopic
+
+    p = dict(centre_x=40.0, centre_y=30.0, radius_px=55.0, aspect=1.15, shear=0.05,
+             tilt_deg=0.0, azimuth_deg=0.0, birefringence_thickness_nm=5000.0)
+    ys, xs = np.mgrid[0:60, 0:80] + 0.5
+    m, rho = _conoscopic._orders(p, 0.85, 1.6, xs, ys)
+    u, v = _conoscopic._pupil(dict(p, radius=p["radius_px"]), dict(x=xs, y=ys))
+    np.testing.assert_allclose(rho, np.hypot(np.asarray(u), np.asarray(v)), rtol=1e-5)
+    assert m[30, 40] < 1e-3 and m.max() > 1
