@@ -1,7 +1,7 @@
 """Accuracy and speed of the fits on synthetic, degraded targets (prints figures).
 
     python benchmarks/fitting.py [--conoscopic N] [--orthoscopic N] [--identify N]
-                                 [--photographs N] [--seed S] [--check]
+                                 [--photographs N] [--stacks N] [--seed S] [--check]
 
 Photographs (tests/photographs.py, issue 13): Monte Carlo figures cropped as a camera sees
 them (the aperture outside the frame with 8–15 orders, or clipped with the melatope near
@@ -10,6 +10,11 @@ sharpening and JPEG; what the fit's model lacks is listed there. Reported: tilt 
 azimuth errors, the share of tilt errors within 3 σ (coverage), success, time a fit.
 ``--check`` asserts the README's figures for the photographs on the seeds given (run it on
 held-out seeds: ``--seed 100``).
+
+Stacks (``--stacks``, tests/photographs.py): one grain's orthoscopic stack shot under a
+halogen or LED lamp with a vivid look, a Cauchy-dispersed plate, stage angles off by
+±0.5°, a slight wedge and JPEG. Reported: retardation error, right order (within 137.5
+nm), slow-axis error, coverage of 3 σ, how often the order is reported ambiguous.
 
 Targets are rendered by tsjax with the Monte Carlo sampler (not the fits' quadrature),
 then degraded. Orthoscopic: a grain of a random mineral, retardation up to 1800 nm, 4 stage
@@ -263,19 +268,59 @@ def bench_photographs(n, seed=0, check=False):
         print("photographs: every README target met")
 
 
+def bench_stacks(n, seed=0):
+    """Orthoscopic stacks as cameras give them (tests/photographs.py): a halogen or LED
+    lamp, a vivid look, a Cauchy-dispersed plate, stage angles off by ±0.5°, a wedge, JPEG;
+    fitted with the defaults and the material unknown."""
+    sys.path.insert(0, str(_HERE.parent / "tests"))
+    from photographs import ORTHO_PLATES, ORTHO_STAGES, orthoscopic_photograph
+
+    accessory = ["gypsum" if p else None for p in ORTHO_PLATES]
+    rows = []
+    for i in range(n):
+        images, truth = orthoscopic_photograph(seed + i)
+        t = time.perf_counter()
+        r = fitting.fit_orthoscopic(images, stage_deg=ORTHO_STAGES, accessory=accessory)
+        dt = time.perf_counter() - t
+        g, sig = truth["retardation_nm"], r.uncertainty["retardation_nm"]
+        err = abs(r.retardation_nm - g)
+        ds = abs((r.slow_axis_deg - truth["slow_axis_deg"] + 90) % 180 - 90)
+        ambiguous = any(n.startswith("order ambiguous") for n in r.notes)
+        rich = any("rich camera" in n for n in r.notes)
+        rows.append((err / g, ds, err < 137.5, err <= 3 * sig, ambiguous, rich, dt))
+        print(f"  {i:3d} {truth['name']:10s} {truth['lamp']:7s} look {truth['s_curve']:.2f}/"
+              f"{truth['saturation']:.2f}  Γ {g:7.1f} → {r.retardation_nm:7.1f} ± {sig:6.1f} "
+              f"({100 * err / g:6.2f} %)  slow {ds:5.2f}°  {'rich' if rich else 'simple'}"
+              f"{'  ambiguous' if ambiguous else ''}  {dt:4.1f} s", flush=True)
+    a = np.array(rows, float)
+    times = a[1:, 6] if len(a) > 1 else a[:, 6]
+    print(f"stacks as cameras give them ({n}, seeds {seed}–{seed + n - 1}, material unknown):"
+          f" retardation error median {100 * np.median(a[:, 0]):.2f} % p90 "
+          f"{100 * np.percentile(a[:, 0], 90):.1f} %; right order {100 * a[:, 2].mean():.0f} %;"
+          f" slow axis error median {np.median(a[:, 1]):.2f}° p90 "
+          f"{np.percentile(a[:, 1], 90):.2f}°; within 3 σ {100 * a[:, 3].mean():.0f} %; order "
+          f"reported ambiguous {int(a[:, 4].sum())}/{n}; rich camera {int(a[:, 5].sum())}/{n};"
+          f" time per fit {np.median(times):.1f} s (first {a[0, 6]:.1f} s)")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--conoscopic", type=int, default=20)
     parser.add_argument("--orthoscopic", type=int, default=100)
     parser.add_argument("--identify", type=int, default=40)
     parser.add_argument("--photographs", type=int, default=30)
-    parser.add_argument("--seed", type=int, default=0, help="the photographs' first seed")
+    parser.add_argument("--stacks", type=int, default=30,
+                        help="orthoscopic stacks as cameras give them")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="the photographs' and stacks' first seed")
     parser.add_argument("--check", action="store_true",
                         help="assert the README's photograph figures")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=tsjax.ValidRangeWarning)
     if args.photographs:
         bench_photographs(args.photographs, args.seed, args.check)
+    if args.stacks:
+        bench_stacks(args.stacks, args.seed)
     if args.orthoscopic:
         bench_orthoscopic(args.orthoscopic)
     if args.identify:

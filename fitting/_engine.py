@@ -15,9 +15,13 @@ A case (conoscopic, orthoscopic, …) supplies
 The camera's response is solved in closed form inside the residual (variable
 projection), after the model's colours are clipped at 0 as a sensor clips them:
 per-channel gains (white balance and exposure) or a full 3 × 3 colour matrix, each
-optionally with a background (stray light) level and with modulators. A tone curve
-``q = pred^γ`` is a free parameter named ``"gamma"`` when the case adds it, and an
-S-shaped curve on the encoded values, ``e − τ sin(2πe)/2π``, one named ``"tone"``. The residual
+optionally with a background (stray light) level and with modulators. The camera's
+non-linear look comes before those gains, each piece a free parameter when the case adds
+it: gains before the tone curve (exposure and white balance, as log factors
+``"log_gain_r"``, ``"log_gain_g"``, ``"log_gain_b"``), a power ``q = pred^γ``
+(``"gamma"``), an S-shaped curve on the sRGB-encoded values, ``e − τ sin(2πe)/2π``
+(``"tone"``), and a saturation boost about the Rec. 709 luma, ``l + s (e − l)``
+(``"saturation"``). The residual
 is ``sqrt(weight) · (camera(q) − target)`` in linear RGB, optionally through a robust
 loss.
 
@@ -118,6 +122,8 @@ def _matrix_fit(q, modulators, background, target, weight):
 
 
 _CLIP_SOFTNESS = 1e-3
+_LUMA = (0.2126, 0.7152, 0.0722)
+PRE_GAINS = ("log_gain_r", "log_gain_g", "log_gain_b")
 
 
 def camera_response(pred: Prediction, values, target, weight, camera: Camera):
@@ -131,11 +137,18 @@ def camera_response(pred: Prediction, values, target, weight, camera: Camera):
     """
     x = pred.rgb
     q = 0.5 * (x + jnp.sqrt(x * x + _CLIP_SOFTNESS**2))
+    if PRE_GAINS[0] in values:  # exposure and white balance, before the tone curve
+        q = q * jnp.exp(jnp.stack([values[k] for k in PRE_GAINS]))[None, :]
     if "gamma" in values:
         q = jnp.exp(values["gamma"] * jnp.log(jnp.maximum(q, 1e-6)))
-    if "tone" in values:  # an S-shaped curve on the encoded values (a camera's "look")
-        e = srgb_encode(jnp.minimum(q, 1.0))
-        q = srgb_decode(e - values["tone"] * jnp.sin(2 * jnp.pi * e) / (2 * jnp.pi))
+    if "tone" in values or "saturation" in values:  # a camera's "look", on encoded values
+        e = srgb_encode(jnp.clip(q, 0.0, 1.0))
+        if "tone" in values:  # an S-shaped curve
+            e = e - values["tone"] * jnp.sin(2 * jnp.pi * e) / (2 * jnp.pi)
+        if "saturation" in values:  # a boost about the Rec. 709 luma
+            luma = (e @ jnp.asarray(_LUMA, e.dtype))[:, None]
+            e = jnp.clip(luma + values["saturation"] * (e - luma), 0.0, 1.0)
+        q = srgb_decode(e)
     if camera.colour == "none":
         return q, None
     if camera.colour == "matrix":

@@ -21,7 +21,7 @@ from ._common import (
     rgb_weights,
     tabulated,
 )
-from ._engine import Camera, Prediction, result_message, solve, successful
+from ._engine import PRE_GAINS, Camera, Prediction, result_message, solve, successful
 from ._params import Param
 from ._result import FitResult
 
@@ -32,6 +32,30 @@ _NOMINAL_UM = 30.0      # the generic crystal's thickness when the material is u
 _GENERIC_N = 1.55       # and its ordinary index (only the retardation matters)
 _PLATE_RANGE = (480.0, 620.0)   # a first-order red plate's retardation, nm (makers: 530–560)
 _PRIOR_WEIGHT = 1e-3    # a dispersion factor's prior: 1 ± 1 weighs as a 1e-3 residual
+# the rich camera's look: its bounds (an S-curve from none to strong, saturation from a
+# little less to a vivid boost, the lamp from bluer than daylight to tungsten's 2850 K
+# when the illuminant given is D65) and the looks every start is tried with
+_RICH_BOUNDS = {"tone": ("bounded", -0.2, 0.8), "saturation": ("bounded", 0.8, 1.8),
+                "lamp_mired": ("bounded", -250.0, 450.0)}
+_LOOK_NAMES = ("tone", "saturation", "lamp_mired", "lamp_led")
+_LOOKS = ((0.0, 1.0, 0.0, 0.0), (0.35, 1.3, 0.0, 0.0), (0.35, 1.3, 200.0, 0.0),
+          (0.35, 1.3, 0.0, 1.0))
+_LED = "LED-B3"         # a white LED (blue pump and phosphor, 4100 K): the lamp's other part
+_SIMPLE_RMS = 0.015     # camera="auto": the simple camera's rms residual, over the mean
+                        # colour, past which the rich camera is tried (a plain stack's
+                        # noise and Monte Carlo scatter leave 0.2–1.3 %; a vivid look or
+                        # an unknown lamp 1.3–30 %)
+_RICH_GAIN = 0.5        # and the cost factor by which it must do better to be kept
+_C2_NM_MIRED = 14.388   # Planck's second radiation constant, nm per mired (1e6/K)
+# the plain values that weak priors pull poorly determined values to (a dispersion as
+# quartz's; a camera with no look: gains after the tone curve do its white balance)
+# quartz's; a camera with no look: gains after the tone curve do its white balance), and
+# the spread each prior allows (a value that far off weighs as a 1e-3 residual)
+_PLAIN = {"dispersion": (1.0, 1.0), "plate_dispersion": (1.0, 1.0),
+          "log_gain_r": (0.0, 1.0), "log_gain_g": (0.0, 1.0), "log_gain_b": (0.0, 1.0),
+          "tone": (0.0, 0.5), "saturation": (1.0, 0.5), "lamp_mired": (0.0, 300.0),
+          "lamp_led": (0.5, 1.0),
+          "stray_light": (0.0, 0.02)}
 
 
 def _quartz_relative_dispersion(lam):
@@ -68,8 +92,24 @@ def _crystal(values, data):
     return material, data["thickness_um"], values["tilt_deg"], values["azimuth_deg"]
 
 
+def _lamp(values, data):
+    """The colour weights (L, 3) and the open white (3,) under the lamp: the given
+    illuminant tilted as a black body's spectrum is by a shift of its colour temperature
+    of ``lamp_mired`` (Wien: exp(−c₂ Δ(1/T) / λ), normalised at 560 nm), after a fraction
+    ``lamp_led`` of it is replaced by a white LED's (`_LED`) of the same luminance: a
+    halogen lamp, daylight and white LEDs are all near this family."""
+    w = data["rgb_weights"]
+    if "lamp_mired" not in values:
+        return w, data["white"]
+    w = w + values["lamp_led"] * (data["led_weights"] - w)
+    f = jnp.exp(-_C2_NM_MIRED * values["lamp_mired"] * (1.0 / data["lam"] - 1.0 / 560.0))
+    w = w * f[:, None]
+    return w, w.sum(axis=0) / 2
+
+
 def _model(values, data):
     material, d, tilt, az = _crystal(values, data)
+    weights, white = _lamp(values, data)
     k = values.get("plate_dispersion", 1.0)
     plate_material = _plate_material(k, data)
     gamma_acc = values.get("plate_retardation_nm", 550.0)
@@ -82,13 +122,13 @@ def _model(values, data):
             analyzer_deg=data["analyzer_deg"], stage_deg=stage, n_in=data["n_in"],
             n_out=data["n_out"], accessory=acc, mounting=data["mounting"],
         )
-        return tsjax.wave_transmittance(scope, data["lam"]) @ data["rgb_weights"]
+        return tsjax.wave_transmittance(scope, data["lam"]) @ weights
 
     rgb = jax.vmap(one)(data["stage_deg"], data["has_plate"])
     if "stray_light" in values:  # unpolarised light reaching the camera (not crossed)
-        rgb = rgb + values["stray_light"] * data["white"][None, :]
-    # weak priors keep dispersion factors that the colours barely see near quartz's
-    prior = [_PRIOR_WEIGHT * (values[k] - 1.0) for k in ("dispersion", "plate_dispersion")
+        rgb = rgb + values["stray_light"] * white[None, :]
+    # weak priors keep values that the colours barely see near their plain ones
+    prior = [_PRIOR_WEIGHT * (values[k] - v0) / scale for k, (v0, scale) in _PLAIN.items()
              if k in values]
     return Prediction(rgb, prior=jnp.stack(prior) if prior else None)
 
@@ -117,7 +157,8 @@ def _derive(values, data):
     out["slow_axis_deg"] = jnp.mod(slow, 180.0)
     if data["thickness_known"]:
         out["apparent_birefringence"] = gamma / (1e3 * data["thickness_um"])
-    for name in ("plate_retardation_nm", "plate_dispersion", "stray_light", "dispersion"):
+    for name in ("plate_retardation_nm", "plate_dispersion", "stray_light", "dispersion",
+                 "tone", "saturation", "lamp_mired", "lamp_led"):
         if name in values:
             out[name] = values[name]
     return out
@@ -167,11 +208,44 @@ def _stage_harmonic(colours, stage_deg, polarizer_deg):
     return float(np.rad2deg(psi) + polarizer_deg) % 90.0
 
 
+def _on_bound(values, spec, margin=0.02):
+    """Whether a bounded value sits on its bound: an implausible camera, lamp or dispersion
+    that a wrong order hides behind."""
+    for name, p in spec.items():
+        if p.free and isinstance(p.kind, tuple):
+            _, lo, hi = p.kind
+            if min(values[name] - lo, hi - values[name]) < margin * (hi - lo):
+                return True
+    return False
+
+
+def _demote_on_bounds(best, spec):
+    """The solutions reordered: those with a value on its bound after the others."""
+    order = sorted(range(len(best.costs)),
+                   key=lambda i: (_on_bound(best.values[i], spec), float(best.costs[i])))
+    pick = lambda xs: [xs[i] for i in order]
+    return best._replace(values=pick(best.values), derived=pick(best.derived),
+                         sigma=pick(best.sigma), costs=best.costs[order],
+                         results=pick(best.results), steps=best.steps[order],
+                         fitted=pick(best.fitted))
+
+
+def _merged(a, b):
+    """Two sets of solutions as one, best first."""
+    order = np.argsort(np.concatenate([a.costs, b.costs]), kind="stable")
+    pick = lambda xs, ys: [(list(xs) + list(ys))[i] for i in order]
+    return a._replace(values=pick(a.values, b.values), derived=pick(a.derived, b.derived),
+                      sigma=pick(a.sigma, b.sigma), costs=np.concatenate([a.costs, b.costs])[order],
+                      results=pick(a.results, b.results),
+                      steps=np.concatenate([a.steps, b.steps])[order],
+                      fitted=pick(a.fitted, b.fitted))
+
+
 def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickness_um=None,
                     sign=None, polarizer_deg=0.0, analyzer_deg=90.0, n_in=1.0, n_out=1.0,
                     mounting=None, mask=None, solver=None, colour="gains", illuminant="D65",
                     fit_plate=True, stray_light=True, wavelength_bins=80, max_steps=200,
-                    n_refine=4, max_retardation_nm=8000.0) -> FitResult:
+                    n_refine=None, max_retardation_nm=8000.0, camera="auto") -> FitResult:
     """Fit one grain seen in several orthoscopic images (stage turned, plate in or out).
 
     Arguments:
@@ -196,7 +270,19 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         fit_plate: fit the plate's retardation and dispersion (else its nominal values).
         stray_light: fit unpolarised stray light (a fraction of the open white).
         wavelength_bins: wavelength samples over 380–780 nm.
+        n_refine: how many of the global stage's basins are refined (default 4 with the
+            simple camera, 24 with the rich one).
         max_retardation_nm: the largest retardation searched.
+        camera: ``"simple"``: the colour model after the physics, nothing else (a plain
+            camera, a known lamp). ``"rich"``: a camera as photographs come from, its
+            look fitted too: gains before a tone curve (``log_gain_r/g/b``), an S-shaped
+            ``tone`` (−0.2 to 0.8) and a ``saturation`` boost (0.8–1.8) on the encoded
+            values, and the lamp's spectrum relative to ``illuminant``: tilted as a black
+            body's by ``lamp_mired`` (−250 to 450 mired; tungsten is ~+200 from D65) after
+            a fraction ``lamp_led`` of it is a white LED's. Each has a weak prior at the
+            plain camera. ``"auto"`` (default): the simple camera, then the rich one when
+            the simple leaves more than 1.5 % of the colours unexplained (rms over the
+            mean colour), kept if it halves the cost; a note says so.
 
     Returns:
         A `FitResult` with ``retardation_nm``, ``slow_axis_deg`` (the slow direction at
@@ -205,7 +291,10 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         ``tilt_deg`` (material and thickness known; t and 180° − t look the same),
         ``apparent_birefringence`` (thickness known: Γ/d = |n_e(t) − n_o|, a lower bound
         of the birefringence), and ``high_order`` when the colours cannot pin the order:
-        then ``retardation_nm`` is a lower bound.
+        then ``retardation_nm`` is a lower bound. With the rich camera, orders that fit
+        alike with another look are not a lower bound but an ambiguity: the best is
+        reported, a note lists the others, and the uncertainties of ``retardation_nm``
+        (and of the tilt and thickness) cover them.
     """
     colours = _as_images(images, mask)
     n = len(colours)
@@ -304,23 +393,58 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         spec["plate_dispersion"] = Param(1.0, fit_plate, ("bounded", -1.0, 4.0))
     if stray_light:
         spec["stray_light"] = Param(0.003, True, "square")
+    if camera not in ("auto", "simple", "rich"):
+        raise ValueError(f"camera must be 'auto', 'simple' or 'rich', got {camera!r}")
+    rich_spec = {**spec, **{k: Param(0.0, True, "real") for k in PRE_GAINS},
+                 "tone": Param(0.0, True, _RICH_BOUNDS["tone"]),
+                 "saturation": Param(1.0, True, _RICH_BOUNDS["saturation"]),
+                 "lamp_mired": Param(0.0, True, _RICH_BOUNDS["lamp_mired"]),
+                 "lamp_led": Param(0.0, True, "real")}
+    data["led_weights"] = jnp.asarray(rgb_weights(wavelength_bins, _LED)[1], float)
     # a basin is an order (a quarter of 550 nm of retardation) and a slow/fast choice
     basins = np.floor(gammas / 137.5).astype(int) * 4 + \
         np.round(np.mod(slow_of, 180.0) / 90.0).astype(int) % 2
-    camera = Camera(colour, background=False)
     model = Bound(_model, static)
     derive = Bound(_derive, static)
     target = jnp.asarray(colours, float)
     weight = jnp.ones(n)
-    best = solve(model, derive, spec, data, target, weight, starts, camera=camera,
-                 solver=solver, max_steps=max_steps, n_refine=n_refine, basins=basins)
+    fit = lambda spec, starts, basins: solve(
+        model, derive, spec, data, target, weight, starts,
+        camera=Camera(colour, background=False), solver=solver, max_steps=max_steps,
+        n_refine=n_refine or (4 if spec is not rich_spec else 24), basins=basins)
+    notes = []
+    used = spec
+    if camera != "rich":
+        best = fit(spec, starts, basins)
+        rms = math.sqrt(float(best.costs[0]) / target.size) / max(float(target.mean()), 1e-6)
+    if camera == "rich" or (camera == "auto" and rms > _SIMPLE_RMS):
+        # Every start at a plain look, vivid ones and tungsten or LED light, each look its
+        # own basin: a refinement does not find a look's basin from the plain one. Then
+        # every order again from the best solution's camera (one camera took every image).
+        k = len(_LOOKS)
+        looks = {name: np.tile(np.array(_LOOKS)[:, j], len(gammas))
+                 for j, name in enumerate(_LOOK_NAMES)}
+        first = _demote_on_bounds(fit(
+            rich_spec, {**{n: np.repeat(v, k) for n, v in starts.items()}, **looks},
+            np.repeat(basins, k) * k + np.tile(np.arange(k), len(gammas))), rich_spec)
+        cam = {n: first.values[0][n] for n in (*PRE_GAINS, *_LOOK_NAMES, "stray_light")
+               if n in first.values[0]}
+        rich = _demote_on_bounds(_merged(first, fit(rich_spec, {**starts, **cam}, basins)),
+                                 rich_spec)
+        if camera == "rich" or rich.costs[0] < _RICH_GAIN * best.costs[0]:
+            if camera == "auto":
+                notes.append(f"the simple camera left {100 * rms:.1f} % of the colours "
+                             "unexplained: fitted with the rich camera (a tone curve, "
+                             "saturation and the lamp's spectrum)")
+            best, used = rich, rich_spec
 
     params = dict(best.derived[0])
     sigma = dict(best.sigma[0])
-    alternatives, notes = [], []
+    alternatives = []
     indistinct = 1.0 + 9.0 / best.dof  # a cost ratio the residual noise cannot resolve
     high_order = False
     lower = params["retardation_nm"]
+    ambiguous = []
     seen = [params]
     for i in range(1, len(best.costs)):
         a = best.derived[i]
@@ -333,12 +457,25 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         alternatives.append(dict(params=a, cost_ratio=ratio))
         if abs(a["retardation_nm"] / params["retardation_nm"] - 1) > 0.1 and \
                 ratio < indistinct:
-            high_order = True
+            ambiguous.append(a)
             lower = min(lower, a["retardation_nm"])
-    if high_order:
+    if ambiguous and used is spec:
+        # a plain camera: orders that fit alike are the whites of high order
+        high_order = True
         params["retardation_nm"] = lower
         notes.append("high order: the colours do not pin the order; retardation_nm is a "
                      "lower bound")
+    elif ambiguous:
+        # a free camera can make other orders' colours: the order is not pinned, and the
+        # uncertainty covers the alternatives
+        for name in ("retardation_nm", "tilt_deg", "thickness_um", "apparent_birefringence"):
+            if name in params:
+                spread = max(abs(a[name] - params[name]) for a in ambiguous)
+                sigma[name] = max(sigma[name], spread / 2)
+        others = ", ".join(f"{a['retardation_nm']:.0f}" for a in ambiguous)
+        notes.append(f"order ambiguous: retardations {others} nm fit as well with another "
+                     "camera; the uncertainty covers them (give the lamp and camera, or "
+                     "fewer unknowns, to pin the order)")
     if plate is None:
         notes.append("without the plate the slow direction cannot be told from the fast "
                      "one: slow_axis_deg is known mod 90")
@@ -349,7 +486,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         notes.append("optic sign unknown: no c-axis azimuth (give material or sign)")
     return FitResult(
         kind="orthoscopic", params=params, uncertainty=sigma,
-        fitted=tuple(k for k, p in spec.items() if p.free), rendered=best.fitted[0],
+        fitted=tuple(k for k, p in used.items() if p.free), rendered=best.fitted[0],
         target=np.asarray(colours), weight=np.ones(n), cost=float(best.costs[0]),
         success=successful(best.results[0]), message=result_message(best.results[0]),
         steps=int(best.steps[0]), alternatives=alternatives, sign=sign,

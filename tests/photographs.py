@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 
+import equinox as eqx
 import jax
 import numpy as np
 
@@ -138,3 +139,101 @@ def conoscopic_photograph(kind, seed, *, size=None, rays_per_px=64, orders=(8.0,
         jpeg_quality=int(rng.integers(80, 95)),
     )
     return img, truth
+
+
+# --- orthoscopic stacks as cameras give them -------------------------------------------
+
+ORTHO_STAGES = [0.0, 22.5, 45.0, 67.5] * 2
+ORTHO_PLATES = [False] * 4 + [True] * 4
+_ORTHO_MINERALS = ("quartz", "calcite", "corundum", "apatite", "dolomite", "zircon",
+                   "beryl", "tourmaline", "nepheline")
+_LAMPS = ("A", "A", "LED-B3", "LED-B4", "LED-BH1")
+
+
+class _CauchyRatio(eqx.Module):
+    """n_e of a first-order plate whose Δn(λ) ∝ 1 + b (550²/λ² − 1): a Cauchy-type
+    dispersion, not the fit's multiple of quartz's."""
+
+    b: float
+
+    def __call__(self, wavelength_nm):
+        return 1.5 + 0.01 * (1.0 + self.b * ((550.0 / wavelength_nm) ** 2 - 1.0))
+
+
+ORTHO_NUISANCES = ("lamp", "plate", "stage", "wedge", "balance", "look", "jpeg")
+
+
+def orthoscopic_photograph(seed, *, retardation_range=(50.0, 1800.0), shape=(16, 16),
+                           rays_per_px=96, degrade=True, nuisances=ORTHO_NUISANCES):
+    """One grain's stack (4 stage angles crossed, then the same 4 with a first-order plate)
+    as a microscope camera gives it, and its truth.
+
+    Made by another path than `fitting.fit_orthoscopic`'s model: Monte Carlo renders of a
+    slight thickness wedge (±1–3 % across the grain) under a tungsten-halogen or white-LED
+    lamp (CIE A, LED-B3/B4/BH1), a plate of 530–575 nm with a Cauchy-type dispersion,
+    stage angles set to within ±0.5° of the nominal ones the fit is told, a partial
+    automatic white balance, one exposure for the stack (highlights may clip), sensor
+    noise, a "vivid" S-curve (0.2–0.6), a saturation boost (1.1–1.5) and JPEG (75–92).
+
+    Returns ``(images, truth)``: a list of 8 float32 (H, W, 3) linear-RGB images (as
+    `fitting.load_image` reads the JPEGs) and a dict with the material's name,
+    ``retardation_nm`` (the grain's mean, at 550 nm), ``slow_axis_deg``, ``tilt_deg``,
+    ``azimuth_deg``, ``thickness_um`` (mean), ``plate_nm``, ``lamp``.
+
+    ``nuisances``: the subset of `ORTHO_NUISANCES` to apply (the others at their plain
+    values: D65, a 550 nm quartz-like plate, exact stage angles, a flat grain, gains only,
+    no look, no JPEG), to tell which one a fit fails on.
+    """
+    on = set(nuisances)
+    if not on <= set(ORTHO_NUISANCES):
+        raise ValueError(f"nuisances: unknown {sorted(on - set(ORTHO_NUISANCES))}")
+    rng = np.random.default_rng([seed, 7])
+    name = str(rng.choice(_ORTHO_MINERALS))
+    material = tsjax.mineral(name)
+    n_o, n_e = float(material.n_o(550.0)), float(material.n_e(550.0))
+    tilt = float(rng.uniform(20.0, 90.0))
+    azimuth = float(rng.uniform(0.0, 180.0))
+    t = math.radians(tilt)
+    n_t = n_o * n_e / math.sqrt((n_e * math.cos(t)) ** 2 + (n_o * math.sin(t)) ** 2)
+    gamma = float(rng.uniform(*retardation_range))
+    thickness = gamma / (1e3 * abs(n_t - n_o))
+    wedge = float(rng.uniform(0.01, 0.03)) if "wedge" in on else 0.0  # half-range
+    fov = 100.0
+    angle = math.degrees(math.atan(2 * wedge * thickness / fov))
+    lamp = str(rng.choice(_LAMPS)) if "lamp" in on else "D65"
+    plate_nm = float(rng.uniform(530.0, 575.0)) if "plate" in on else 550.0
+    plate = tsjax.RetarderPlate(plate_nm, 45.0, tsjax.UniaxialMaterial(
+        n_o=1.5, n_e=_CauchyRatio(float(rng.uniform(0.0, 0.15)) if "plate" in on else 0.03)))
+    jitter = rng.uniform(-0.5, 0.5, len(ORTHO_STAGES)) * ("stage" in on)
+    h, w = shape
+    linear = []
+    for i, (stage, has_plate) in enumerate(zip(ORTHO_STAGES, ORTHO_PLATES, strict=True)):
+        scope = tsjax.Microscope(
+            tsjax.Wedge(material, angle, thickness * (1 - wedge), tilt, azimuth),
+            stage_deg=stage + float(jitter[i]),
+            accessory=plate if has_plate else None, field_of_view_um=fov)
+        img = tsjax.render(scope, shape=shape, n_rays=h * w * rays_per_px,
+                           key=jax.random.key(1000 * seed + i), illuminant=lamp)
+        linear.append(np.asarray(tsjax.xyz_to_linear_srgb(img.xyz), float))
+    slow = (azimuth + (0.0 if n_e > n_o else 90.0)) % 180.0
+    truth = dict(name=name, retardation_nm=gamma, slow_axis_deg=slow, tilt_deg=tilt,
+                 azimuth_deg=azimuth, thickness_um=thickness, plate_nm=plate_nm, lamp=lamp)
+    if not degrade:
+        return linear, truth
+    # a partial automatic white balance towards the lamp's white, one exposure for all
+    white = np.asarray(tsjax.xyz_to_linear_srgb(tsjax.white_xyz(lamp)), float)
+    balance = float(rng.uniform(0.5, 1.0)) if "balance" in on else 1.0
+    gains = white.max() / white ** balance * rng.uniform(0.9, 1.1, 3)
+    gains = gains / gains.max()
+    look = dict(exposure=float(rng.uniform(0.8, 1.3)), s_curve=float(rng.uniform(0.2, 0.6)),
+                saturation=float(rng.uniform(1.1, 1.5)),
+                jpeg_quality=int(rng.integers(75, 93)))
+    if "look" not in on:
+        look.update(s_curve=0.0, saturation=1.0)
+    if "jpeg" not in on:
+        look["jpeg_quality"] = None
+    images = [fitting.degrade(np.clip(img, 0, None), seed=1000 * seed + i, gains=gains,
+                              noise=0.01, **look)
+              for i, img in enumerate(linear)]
+    truth.update(look)
+    return images, truth
