@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import tsjax
-from tsjax import _render
+from tsjax import _cache, _render
 
 SAMPLER = tsjax.Quadrature(1, 2)
 
@@ -155,7 +155,7 @@ def jax_cache_config():
     yield
     for k, v in saved.items():
         jax.config.update(k, v)
-    from jax._src import compilation_cache
+    from jax.experimental.compilation_cache import compilation_cache
 
     compilation_cache.reset_cache()
 
@@ -169,19 +169,19 @@ def test_enable_compilation_cache(tmp_path, monkeypatch, jax_cache_config):
     assert jax.config.jax_persistent_cache_min_compile_time_secs == 0.25
     # on import: the user's own directory is kept, and the off switches are respected
     jax.config.update("jax_compilation_cache_dir", "/somewhere/of/theirs")
-    assert _render._enable_compilation_cache_on_import() is None
+    assert _cache._enable_compilation_cache_on_import() is None
     assert jax.config.jax_compilation_cache_dir == "/somewhere/of/theirs"
     jax.config.update("jax_compilation_cache_dir", None)
     for name, value in (("TSJAX_NO_CACHE", "1"), ("TSJAX_CACHE_DIR", "")):
         with monkeypatch.context() as m:
             m.setenv(name, value)
-            assert _render._enable_compilation_cache_on_import() is None
+            assert _cache._enable_compilation_cache_on_import() is None
             assert not jax.config.jax_compilation_cache_dir
     monkeypatch.setenv("TSJAX_CACHE_DIR", str(tmp_path / "d"))
-    assert _render._enable_compilation_cache_on_import() == str(tmp_path / "d")
+    assert _cache._enable_compilation_cache_on_import() == str(tmp_path / "d")
     monkeypatch.delenv("TSJAX_CACHE_DIR")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
-    assert _render._default_cache_dir().startswith(str(tmp_path / "xdg" / "tsjax" / "jax"))
+    assert _cache._default_cache_dir().startswith(str(tmp_path / "xdg" / "tsjax" / "jax"))
 
 
 def test_cache_enabled_on_import_in_a_fresh_process(tmp_path):

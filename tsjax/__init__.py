@@ -5,6 +5,7 @@ Units at the public surface: wavelengths in nm, thicknesses in µm, angles in de
 
 from . import data
 from ._accessory import ACCESSORIES, Accessory, QuartzWedge, RetarderPlate
+from ._cache import _enable_compilation_cache_on_import, enable_compilation_cache
 from ._colour import (
     SPECTRAL_RANGE_NM,
     spectrum_to_xyz,
@@ -24,13 +25,7 @@ from ._microscope import Microscope, wave_transmittance
 from ._minerals import mineral, minerals
 from ._mounting import Mounting
 from ._plate import jones_matrix, plane_wave_transmittance
-from ._render import (
-    Image,
-    ValidRangeWarning,
-    _enable_compilation_cache_on_import,
-    enable_compilation_cache,
-    render,
-)
+from ._render import Image, ValidRangeWarning, render
 from ._sampler import MonteCarlo, Quadrature, Sampler
 from ._specimen import GrainSection, Local, Plate, Specimen, Wedge, voronoi_section
 

@@ -1,14 +1,12 @@
 """`render`: trace rays through a microscope into an interference map; the `Image`; the
-warning for materials used outside their data's range; JAX's persistent compilation cache.
+warning for materials used outside their data's range. (JAX's persistent compilation
+cache, which `render`'s docstring mentions, is `tsjax._cache`.)
 """
 
 from __future__ import annotations
 
 import functools
-import hashlib
 import math
-import os
-import platform
 import warnings
 from typing import NamedTuple
 
@@ -24,7 +22,7 @@ from ._material import UniaxialMaterial
 from ._microscope import Microscope
 from ._sampler import MonteCarlo, Quadrature, Sampler
 
-__all__ = ["render", "Image", "ValidRangeWarning", "enable_compilation_cache"]
+__all__ = ["render", "Image", "ValidRangeWarning"]
 
 
 class Image(eqx.Module):
@@ -567,8 +565,8 @@ def render(
     arguments are checked and fixed into a plan on the host, and a pure core traces the
     plan's batches of rays and collects the spectrum; the progress bar is a host-side
     wrapper around it. Ray counts share a few compiled programs (the last batch is padded
-    to a power of two of chunks), and JAX's persistent compilation cache, enabled on
-    import (`enable_compilation_cache`), keeps them across processes.
+    to a power of two of chunks), and JAX's persistent compilation cache, enabled when
+    tsjax is first used (`enable_compilation_cache`), keeps them across processes.
 
     A material whose data do not cover the rendered wavelengths (``valid_range_nm``)
     issues a `ValidRangeWarning`, once per material name per process.
@@ -605,101 +603,3 @@ def render(
         illuminant=name,
         spectrum_stderr=spectrum_stderr,
     )
-
-
-# ------------------------------------------------------------------------------------------
-# JAX's persistent compilation cache
-
-_CACHE_ENV = "TSJAX_CACHE_DIR"
-_NO_CACHE_ENV = "TSJAX_NO_CACHE"
-_MIN_COMPILE_TIME_S = 0.5
-
-
-def _machine_tag() -> str:
-    """A short tag of this machine's CPU (architecture and instruction-set flags): XLA's
-    CPU programs are compiled for the host's features, and JAX's cache key does not hold
-    them, so a cache directory shared between different machines (a home directory on a
-    cluster) keeps one folder per kind of CPU."""
-    flags = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith(("flags", "Features")):
-                    flags = line
-                    break
-    except OSError:
-        flags = platform.processor()
-    digest = hashlib.sha1(flags.encode()).hexdigest()[:8]
-    return f"{platform.machine() or 'cpu'}-{digest}"
-
-
-def _default_cache_dir() -> str:
-    env = os.environ.get(_CACHE_ENV)
-    if env:
-        return env
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return os.path.join(base, "tsjax", "jax", _machine_tag())
-
-
-def enable_compilation_cache(path=None, min_compile_time_secs: float = _MIN_COMPILE_TIME_S):
-    """Turn on JAX's persistent compilation cache, so that a new process reuses the
-    programs an earlier one compiled (a render's first call: seconds → a fraction).
-
-    tsjax calls this on import unless the user chose otherwise: it leaves JAX alone when
-    ``jax_compilation_cache_dir`` is already set (by ``jax.config.update`` or the
-    ``JAX_COMPILATION_CACHE_DIR`` variable), when the cache is disabled
-    (``jax_enable_compilation_cache`` false), and when ``TSJAX_NO_CACHE=1`` or
-    ``TSJAX_CACHE_DIR=""`` is set in the environment. Called by the user it always acts.
-    To turn the cache off later, ``jax.config.update("jax_enable_compilation_cache",
-    False)``.
-
-    Arguments:
-        path: the cache directory. Default: ``$TSJAX_CACHE_DIR`` if set, else
-            ``$XDG_CACHE_HOME/tsjax/jax/<cpu>`` (``~/.cache/tsjax/jax/<cpu>``), where
-            ``<cpu>`` tags the processor's architecture and instruction set (compiled CPU
-            programs are specific to it). The directory grows with every new program;
-            delete it to reclaim the space.
-        min_compile_time_secs: programs that compile faster than this are not stored
-            (JAX's ``jax_persistent_cache_min_compile_time_secs``, whose default is 1 s).
-
-    Returns:
-        The directory used.
-
-    Raises:
-        OSError: when the directory cannot be created or written.
-    """
-    path = os.fspath(_default_cache_dir() if path is None else path)
-    os.makedirs(path, exist_ok=True)
-    if not os.access(path, os.W_OK | os.X_OK):
-        raise PermissionError(f"path: the compilation cache {path!r} is not writable")
-    jax.config.update("jax_enable_compilation_cache", True)
-    jax.config.update("jax_compilation_cache_dir", path)
-    jax.config.update("jax_persistent_cache_min_compile_time_secs",
-                      float(min_compile_time_secs))
-    try:  # a cache that was already set up (a compilation ran before) is set up again
-        from jax._src import compilation_cache
-
-        compilation_cache.reset_cache()
-    except (ImportError, AttributeError):  # pragma: no cover - JAX internals moved
-        pass
-    return path
-
-
-def _enable_compilation_cache_on_import():
-    """`enable_compilation_cache` with the user's settings respected (see there); any
-    failure leaves JAX's cache as it was. Returns the directory, or None."""
-    if os.environ.get(_NO_CACHE_ENV, "").strip() not in ("", "0"):
-        return None
-    if os.environ.get(_CACHE_ENV) == "":
-        return None
-    if (jax.config.jax_compilation_cache_dir or os.environ.get("JAX_COMPILATION_CACHE_DIR")
-            or not jax.config.jax_enable_compilation_cache):
-        return None
-    min_time = jax.config.jax_persistent_cache_min_compile_time_secs
-    if "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" not in os.environ:
-        min_time = min(min_time, _MIN_COMPILE_TIME_S)
-    try:
-        return enable_compilation_cache(min_compile_time_secs=min_time)
-    except OSError:
-        return None
-
