@@ -1,7 +1,8 @@
 """fitting: the inverse layer of tsjax — from micrographs to the optic-axis orientation,
 the retardation, thickness or birefringence, and the likely mineral.
 
-It imports `tsjax`; `tsjax` never imports it.
+It imports `tsjax`; `tsjax` never imports it. The names below are loaded on first use
+(PEP 562): ``import fitting`` alone imports no JAX.
 
 - `load_image`, `load_stack`: PNG, JPEG, TIFF or arrays → linear RGB; `degrade`: a
   synthetic camera for test targets.
@@ -21,22 +22,21 @@ It imports `tsjax`; `tsjax` never imports it.
   the stereonet convention (`trend_plunge`, `c_axis_from_trend_plunge`).
 """
 
-from ._conoscopic import fit_conoscopic
-from ._degrade import degrade
-from ._fabric import (
-    Fabric,
-    c_axis_colours,
-    c_axis_from_trend_plunge,
-    orientation_tensor,
-    plot_c_axis_map,
-    plot_pole_figure,
-    trend_plunge,
-)
-from ._identify import Evidence, Identification, identify
-from ._image import load_image, load_stack
-from ._map import Grains, OrientationMap, fit_orthoscopic_map
-from ._orthoscopic import fit_orthoscopic
-from ._result import FitResult
+import importlib
+
+# each public name and the module that defines it
+_SUBMODULES = {
+    "._conoscopic": ("fit_conoscopic",),
+    "._degrade": ("degrade",),
+    "._fabric": ("Fabric", "c_axis_colours", "c_axis_from_trend_plunge",
+                 "orientation_tensor", "plot_c_axis_map", "plot_pole_figure", "trend_plunge"),
+    "._identify": ("Evidence", "Identification", "identify"),
+    "._image": ("load_image", "load_stack"),
+    "._map": ("Grains", "OrientationMap", "fit_orthoscopic_map"),
+    "._orthoscopic": ("fit_orthoscopic",),
+    "._result": ("FitResult",),
+}
+_LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 
 __all__ = [
     "fit_conoscopic",
@@ -59,3 +59,16 @@ __all__ = [
     "trend_plunge",
     "c_axis_from_trend_plunge",
 ]
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # found directly next time
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

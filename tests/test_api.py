@@ -1,7 +1,8 @@
-"""The public surface: exports, the `fitting` layer's independence, scene objects as
-pytrees, and the data module's metadata."""
+"""The public surface: exports, the `fitting` layer's independence, the lazy start-up,
+scene objects as pytrees, and the data module's metadata."""
 
 import inspect
+import json
 import subprocess
 import sys
 import textwrap
@@ -34,8 +35,9 @@ def test_all_names_resolve():
 def test_public_functions_and_classes_are_exported():
     """Every public class or function defined in a tsjax module and re-exported at the top
     level is listed in __all__ (nothing reachable at `tsjax.X` is accidentally private)."""
+    names = {n: getattr(tsjax, n) for n in dir(tsjax)}  # the lazy names loaded too
     public = {
-        n for n, v in vars(tsjax).items()
+        n for n, v in names.items()
         if not n.startswith("_") and (inspect.isclass(v) or inspect.isfunction(v))
         and getattr(v, "__module__", "").startswith("tsjax")
     }
@@ -48,7 +50,8 @@ def test_fitting_imports_documented_without_stubs():
     assert inspect.getdoc(fitting)
     assert "tsjax" in fitting.__doc__
     stubs = []
-    for name, obj in vars(fitting).items():
+    for name in fitting.__all__:
+        obj = getattr(fitting, name)
         if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
             continue
         try:
@@ -83,6 +86,71 @@ def test_the_subprocess_check_can_detect_an_import():
     """The check above is not vacuous: importing fitting does show in sys.modules."""
     r = _fresh_python("import fitting, sys; assert 'fitting' in sys.modules; print('ok')")
     assert r.returncode == 0, r.stderr
+
+
+# ------------------------------------------------------------------------------------------
+# start-up: the packages load their names on first use
+
+
+def test_lazy_names_are_the_public_names():
+    import fitting
+
+    for package in (tsjax, fitting):
+        extra = {"data"} if package is tsjax else set()
+        assert set(package.__all__) == set(package._LAZY) | extra, package.__name__
+        assert set(package.__all__) <= set(dir(package))
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        tsjax.nonexistent  # noqa: B018
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        fitting.nonexistent  # noqa: B018
+
+
+def test_every_public_name_imports_from_a_fresh_process():
+    code = textwrap.dedent("""
+        import sys, tsjax, fitting
+        assert "jax" not in sys.modules, "import tsjax, fitting loaded JAX"
+        for package in (tsjax, fitting):
+            for name in package.__all__:
+                exec(f"from {package.__name__} import {name}")
+        print("ok")
+    """)
+    r = _fresh_python(code)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "ok"
+
+
+START_UP_PROBE = textwrap.dedent("""
+    import contextlib, io, json, sys
+    from tsjax.__main__ import main
+    out = {}
+    for argv in json.loads(sys.argv[1]):
+        err = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            try:
+                main(argv)
+            except SystemExit as e:
+                code = e.code
+        out[" ".join(argv)] = [code, err.getvalue(), "jax" in sys.modules]
+    print(json.dumps(out))
+""")
+
+
+def test_help_and_argument_errors_do_not_import_jax():
+    cases = [["--help"], ["fit", "--help"], ["fit", "conoscopic", "--help"], ["map", "--help"],
+             ["render", "--help"], ["nonsense"], ["fit", "conoscopic"],
+             ["render", "--rays", "-3"],
+             ["fit", "orthoscopic", "a.png", "b.png", "--stage", "0", "45",
+              "--accessory", "none", "none", "gypsum"]]
+    r = subprocess.run([sys.executable, "-c", START_UP_PROBE, json.dumps(cases)], cwd=REPO,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for argv in cases:
+        code, err, jax_loaded = out[" ".join(argv)]
+        assert not jax_loaded, (argv, "JAX imported")
+        assert code == (0 if "--help" in argv else 2), (argv, code, err)
+    assert "one value for all images or one per image (2), got 3" in out[
+        " ".join(cases[-1])][1]
 
 
 def _microscope(thickness=37.25):

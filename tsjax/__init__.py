@@ -1,33 +1,36 @@
 """tsjax: a differentiable simulator of the petrographic polarising microscope, in JAX.
 
 Units at the public surface: wavelengths in nm, thicknesses in µm, angles in degrees.
+
+The names below are loaded on first use (PEP 562, as SciPy and scikit-image load
+lazily): ``import tsjax`` alone imports neither JAX nor the physics, so that the
+``tsjax`` command answers ``--help`` at once. `tsjax.internal` is the semi-public tier
+for downstream libraries (no stability promise).
 """
 
-from . import data
-from ._accessory import ACCESSORIES, Accessory, QuartzWedge, RetarderPlate
-from ._cache import _enable_compilation_cache_on_import, enable_compilation_cache
-from ._colour import (
-    SPECTRAL_RANGE_NM,
-    spectrum_to_xyz,
-    srgb_decode,
-    srgb_encode,
-    white_xyz,
-    xyz_to_lab,
-    xyz_to_linear_srgb,
-    xyz_to_srgb,
-)
-from ._dispersion import Cauchy, Constant, Dispersion, InversePole, Sellmeier
-from ._interference_map import IntensityMap, InterferenceMap, PaperMap
-from ._jones import Paths, apply_modifier, coherency_matrix, linear_polarizer
-from ._material import IsotropicMaterial, UniaxialMaterial
-from ._michel_levy import michel_levy, michel_levy_xyz, plot_michel_levy
-from ._microscope import Microscope, wave_transmittance
-from ._minerals import mineral, minerals
-from ._mounting import Mounting
-from ._plate import jones_matrix, plane_wave_transmittance
-from ._render import Image, ValidRangeWarning, render
-from ._sampler import MonteCarlo, Quadrature, Sampler
-from ._specimen import GrainSection, Local, Plate, Specimen, Wedge, voronoi_section
+import importlib
+import sys
+
+# each public name and the module that defines it
+_SUBMODULES = {
+    "._accessory": ("ACCESSORIES", "Accessory", "QuartzWedge", "RetarderPlate"),
+    "._colour": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
+                 "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
+    "._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
+    "._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
+    "._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
+    "._material": ("IsotropicMaterial", "UniaxialMaterial"),
+    "._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
+    "._microscope": ("Microscope", "wave_transmittance"),
+    "._minerals": ("mineral", "minerals"),
+    "._mounting": ("Mounting",),
+    "._plate": ("jones_matrix", "plane_wave_transmittance"),
+    "._render": ("Image", "ValidRangeWarning", "render"),
+    "._cache": ("enable_compilation_cache",),
+    "._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
+    "._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
+}
+_LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 
 __all__ = [
     "data",
@@ -82,5 +85,36 @@ __all__ = [
     "Sampler",
 ]
 
-# JAX's persistent compilation cache, unless the user set or refused one (see there)
-_enable_compilation_cache_on_import()
+_cache_checked = False
+
+
+def _first_use():
+    """JAX's persistent compilation cache, unless the user set or refused one (see
+    `enable_compilation_cache`): once, before tsjax's physics is first loaded."""
+    global _cache_checked
+    if not _cache_checked:
+        _cache_checked = True
+        from ._cache import _enable_compilation_cache_on_import
+
+        _enable_compilation_cache_on_import()
+
+
+def __getattr__(name):
+    if name == "data":
+        _first_use()
+        return importlib.import_module(".data", __name__)
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    _first_use()
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # found directly next time
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+if "jax" in sys.modules:  # JAX is loaded already: the cache is set up now, as it was
+    _first_use()
