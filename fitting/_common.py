@@ -3,15 +3,13 @@ program, accessories, colour weights, hashable model closures."""
 
 from __future__ import annotations
 
-import inspect
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import tsjax
-from tsjax import _colour
+import tsjax.internal
 
 __all__ = ["Bound", "as_material", "tabulated", "as_fit_accessory", "as_target",
            "check_mask", "rgb_weights"]
@@ -126,12 +124,7 @@ def check_mask(mask, shape, name="mask"):
 def rgb_weights(wavelength_bins, illuminant):
     """Midpoints (L,) of equal wavelength bins over 380–780 nm and their linear-sRGB
     weights (L, 3) under ``illuminant`` (unit transmittance → the illuminant's white)."""
-    edges = _colour.bin_edges(wavelength_bins)
+    edges = tsjax.internal.bin_edges(wavelength_bins)
     lam = 0.5 * (edges[1:] + edges[:-1])
-    if "illuminant" in inspect.signature(_colour.bin_weights).parameters:
-        xyz = _colour.bin_weights(edges, illuminant)
-    elif illuminant == "D65":
-        xyz = _colour.bin_weights(edges)
-    else:
-        raise ValueError(f"illuminant: only 'D65' is available, got {illuminant!r}")
-    return lam, xyz @ np.asarray(_colour._xyz_to_rgb_matrix()).T
+    xyz = tsjax.internal.bin_weights(edges, illuminant)
+    return lam, xyz @ np.asarray(tsjax.internal.xyz_to_rgb_matrix()).T

@@ -112,6 +112,9 @@ def test_every_public_name_imports_from_a_fresh_process():
         for package in (tsjax, fitting):
             for name in package.__all__:
                 exec(f"from {package.__name__} import {name}")
+        import tsjax.internal
+        for name in tsjax.internal.__all__:
+            exec(f"from tsjax.internal import {name}")
         print("ok")
     """)
     r = _fresh_python(code)

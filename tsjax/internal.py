@@ -1,0 +1,100 @@
+"""The semi-public tier of tsjax: what downstream libraries (the `tsjax` command's other
+commands, inverse layers built on the forward model) may use beyond the public names,
+with no stability promise — as `equinox.internal` is for diffrax. A name here may change
+or go between releases without notice; users should stay with `tsjax`'s public names.
+
+The command line, for a package that brings its own ``tsjax`` commands (an entry point
+in the ``tsjax.commands`` group naming a ``register(subparsers)`` function; see
+`tsjax._cli`):
+
+- `CLIError`: a bad argument found while running: one line on stderr, exit status 2;
+- argument types for ``type=``: `finite_float`, `positive_float`, `nonnegative_float`,
+  `positive_int`, `nonnegative_int`, `names_list`;
+- checks of paths: `existing_file`, `writable_path`;
+- shared options: `add_cache_options`, `apply_cache_options` (before anything compiles),
+  `add_progress_options`, `show_progress`, and `indices_material` (``--n-o``/``--n-e``);
+- `Phases`: a progress bar over a command's phases; `command_line` (the command as typed)
+  and `version` (the installed tsjax's), for reports.
+
+These import nothing heavy: a command's parser is built without JAX.
+
+Colour, as tsjax computes it (loaded on first use; they import JAX):
+
+- `bin_edges(n_bins)`: (n_bins + 1,) equal bins over 380–780 nm;
+- `bin_weights(edges_nm, illuminant)`: the (L, 3) XYZ weights of those bins;
+- `xyz_to_rgb_matrix()`: the (3, 3) XYZ → linear-sRGB matrix `xyz_to_linear_srgb` uses,
+  as a NumPy array.
+"""
+
+import importlib
+from typing import TYPE_CHECKING
+
+from ._cli import (
+    CLIError,
+    Phases,
+    add_cache_options,
+    add_progress_options,
+    apply_cache_options,
+    command_line,
+    existing_file,
+    finite_float,
+    indices_material,
+    names_list,
+    nonnegative_float,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+    show_progress,
+    version,
+    writable_path,
+)
+
+if TYPE_CHECKING:  # for type checkers and readers; loaded by __getattr__ at run time
+    from ._colour import _xyz_to_rgb_matrix as xyz_to_rgb_matrix
+    from ._colour import bin_edges, bin_weights
+
+# loaded on first use: name → (module, its name there)
+_LAZY = {
+    "bin_edges": ("._colour", "bin_edges"),
+    "bin_weights": ("._colour", "bin_weights"),
+    "xyz_to_rgb_matrix": ("._colour", "_xyz_to_rgb_matrix"),
+}
+
+__all__ = [
+    "CLIError",
+    "Phases",
+    "add_cache_options",
+    "add_progress_options",
+    "apply_cache_options",
+    "command_line",
+    "existing_file",
+    "finite_float",
+    "indices_material",
+    "names_list",
+    "nonnegative_float",
+    "nonnegative_int",
+    "positive_float",
+    "positive_int",
+    "show_progress",
+    "version",
+    "writable_path",
+    "bin_edges",
+    "bin_weights",
+    "xyz_to_rgb_matrix",
+]
+
+
+def __getattr__(name):
+    where = _LAZY.get(name)
+    if where is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import tsjax
+
+    tsjax._first_use()
+    value = getattr(importlib.import_module(where[0], "tsjax"), where[1])
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
