@@ -48,10 +48,10 @@ def as_material(material):
     if material is None or isinstance(material, tsjax.UniaxialMaterial):
         return material
     if isinstance(material, str):
-        if material.strip().lower() not in tsjax.minerals():
-            raise ValueError(f"material: unknown mineral {material!r}; known: "
-                             f"{', '.join(tsjax.minerals())}")
-        return tsjax.mineral(material)
+        try:
+            return tsjax.mineral(material)
+        except ValueError as e:  # its message names its own argument, ``name``
+            raise ValueError(f"material: {str(e).removeprefix('name: ')}") from None
     raise ValueError(f"material must be None, a mineral name or a UniaxialMaterial, "
                      f"got {material!r}")
 
