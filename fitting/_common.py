@@ -11,8 +11,10 @@ import numpy as np
 import tsjax
 import tsjax.internal
 
+from ._per_image import per_image
+
 __all__ = ["Bound", "as_material", "tabulated", "as_fit_accessory", "as_target",
-           "check_mask", "rgb_weights"]
+           "check_mask", "per_image", "rgb_weights"]
 
 
 class Bound:

@@ -39,7 +39,7 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 import tsjax
 
-from ._common import as_fit_accessory, as_material, as_target, rgb_weights, tabulated
+from ._common import as_fit_accessory, as_material, as_target, per_image, rgb_weights, tabulated
 
 __all__ = ["fit_orthoscopic_map", "OrientationMap", "Grains"]
 
@@ -68,17 +68,6 @@ def _as_stack(images):
     if len(shapes) > 1:
         raise ValueError(f"images must all have one shape, got {sorted(shapes)}")
     return np.stack(out).astype(float)
-
-
-def _per_image(value, n, name, default):
-    """One value per image from a scalar, a sequence or None."""
-    if value is None:
-        value = default
-    if isinstance(value, (list, tuple, np.ndarray)):
-        if len(value) != n:
-            raise ValueError(f"{name}: one value per image ({n}), got {len(value)}")
-        return list(value)
-    return [value] * n
 
 
 def _register(stack, stage_deg):
@@ -1018,15 +1007,15 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
     n, h, w, _ = stack.shape
     if n < 3:
         raise ValueError(f"images: at least three images are needed, got {n}")
-    stage = np.asarray(_per_image(stage_deg, n, "stage_deg", 0.0), float)
-    pol = np.asarray(_per_image(polarizer_deg, n, "polarizer_deg", 0.0), float)
+    stage = np.asarray(per_image(stage_deg, n, "stage_deg", 0.0), float)
+    pol = np.asarray(per_image(polarizer_deg, n, "polarizer_deg", 0.0), float)
     for name, v in (("stage_deg", stage), ("polarizer_deg", pol)):
         if v.shape != (n,) or not np.all(np.isfinite(v)):
             raise ValueError(f"{name} must hold one finite angle per image ({n})")
     if not math.isfinite(float(analyzer_offset_deg)):
         raise ValueError(f"analyzer_offset_deg must be finite, got {analyzer_offset_deg}")
     accs = [as_fit_accessory(a, f"accessory[{i}]") for i, a in
-            enumerate(_per_image(accessory, n, "accessory", None))]
+            enumerate(per_image(accessory, n, "accessory", None))]
     plates = [a for a in accs if a is not None]
     if len({(float(a.retardation_550_nm), float(a.slow_axis_deg)) for a in plates}) > 1:
         raise ValueError("accessory: the images must share one plate (or none)")
@@ -1034,7 +1023,7 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
     if illumination is not None and not isinstance(illumination, (list, tuple, np.ndarray)):
         raise ValueError("illumination must be None or one (kx, ky) or None per image")
     for i, k in enumerate([None] * n if illumination is None else
-                          _per_image(illumination, n, "illumination", None)):
+                          per_image(illumination, n, "illumination", None)):
         k = (0.0, 0.0) if k is None else k
         k = np.asarray(k, float)
         if k.shape != (2,) or not np.all(np.isfinite(k)):
