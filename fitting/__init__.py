@@ -1,8 +1,10 @@
 """fitting: the inverse layer of tsjax — from micrographs to the optic-axis orientation,
 the retardation, thickness or birefringence, and the likely mineral.
 
-It imports `tsjax`; `tsjax` never imports it. The names below are loaded on first use
-(PEP 562): ``import fitting`` alone imports no JAX.
+It uses `tsjax`'s public names and its semi-public tier `tsjax.internal`; `tsjax` never
+names it. Its commands (``tsjax fit``, ``tsjax identify``, ``tsjax map``) plug into the
+``tsjax`` command line through the ``tsjax.commands`` entry points. The names below are
+loaded on first use (PEP 562): ``import fitting`` alone imports no JAX.
 
 - `load_image`, `load_stack`: PNG, JPEG, TIFF or arrays → linear RGB; `degrade`: a
   synthetic camera for test targets.

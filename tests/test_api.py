@@ -1,6 +1,8 @@
-"""The public surface: exports, the `fitting` layer's independence, the lazy start-up,
-scene objects as pytrees, and the data module's metadata."""
+"""The public surface: exports, the layers (tsjax never names `fitting`; neither imports
+another package's privates), the lazy start-up, scene objects as pytrees, and the data
+module's metadata."""
 
+import ast
 import inspect
 import json
 import subprocess
@@ -89,6 +91,108 @@ def test_the_subprocess_check_can_detect_an_import():
 
 
 # ------------------------------------------------------------------------------------------
+# layers: tsjax never names fitting; nobody imports another package's privates
+
+
+def _sources(*folders, suffix=".py"):
+    for folder in folders:
+        for path in sorted((REPO / folder).rglob(f"*{suffix}")):
+            if "__pycache__" not in path.parts:
+                yield path
+
+
+def test_tsjax_never_names_fitting():
+    """Not in code, not in a docstring: the forward model knows nothing of the layer above
+    (whose commands reach the `tsjax` command line through entry points)."""
+    files = [p for p in (REPO / "tsjax").rglob("*")
+             if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"]
+    assert any(p.name == "_cli.py" for p in files)
+    bad = [str(p.relative_to(REPO)) for p in files
+           if "fitting" in p.read_text(encoding="utf-8", errors="replace").lower()]
+    assert not bad, bad
+
+
+def _imports(tree):
+    """(module, name or None) of every import in ``tree``: ``import a.b`` → ("a.b", None),
+    ``from a import b`` → ("a", "b"); relative imports are left out."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from ((alias.name, None) for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            yield from ((node.module, alias.name) for alias in node.names)
+
+
+def _private(module, name):
+    parts = module.split(".")[1:] + ([name] if name else [])
+    return any(p.startswith("_") and not p.startswith("__") for p in parts)
+
+
+def test_fitting_imports_only_public_tsjax_names():
+    """`fitting` uses tsjax's public names and `tsjax.internal`, never `tsjax._…`."""
+    bad = []
+    for path in _sources("fitting"):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for module, name in _imports(tree):
+            if module.split(".")[0] == "tsjax" and _private(module, name):
+                bad.append(f"{path.name}: {module} {name or ''}")
+        for node in ast.walk(tree):  # tsjax._colour.… reached as an attribute
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id == "tsjax" and node.attr.startswith("_")):
+                bad.append(f"{path.name}:{node.lineno}: tsjax.{node.attr}")
+    assert not bad, bad
+
+
+def _private_uses(path, packages=("jax", "optimistix", "equinox")):
+    """Imports of ``packages``' private modules or names in ``path``, and private
+    attributes reached from them (``optx.RESULTS._index_to_message``)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    aliases, bad = {}, []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] in packages:
+                    aliases[alias.asname or alias.name.split(".")[0]] = alias.name
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            if node.module.split(".")[0] in packages:
+                for alias in node.names:
+                    aliases.setdefault(alias.asname or alias.name, node.module)
+    for module, name in _imports(tree):
+        if module.split(".")[0] in packages and _private(module, name):
+            bad.append(f"import {module} {name or ''}")
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute):
+            chain, v = [node.attr], node.value
+            while isinstance(v, ast.Attribute):
+                chain.append(v.attr)
+                v = v.value
+            if (isinstance(v, ast.Name) and v.id in aliases
+                    and any(a.startswith("_") and not a.startswith("__") for a in chain)):
+                bad.append(f"line {node.lineno}: {v.id}.{'.'.join(reversed(chain))}")
+    return bad
+
+
+def test_no_private_names_of_jax_optimistix_or_equinox():
+    """Only their public names (``optx.RESULTS[result]``, ``jax.config``, the documented
+    `jax.experimental.compilation_cache`), anywhere in the repository's code."""
+    bad = {}
+    for path in _sources("tsjax", "fitting", "tests", "benchmarks", "examples"):
+        found = _private_uses(path)
+        if found:
+            bad[str(path.relative_to(REPO))] = sorted(set(found))
+    assert not bad, bad
+
+
+def test_the_private_name_checks_can_fail(tmp_path):
+    """The scans above are not vacuous."""
+    f = tmp_path / "bad.py"
+    f.write_text("import optimistix as optx\nfrom jax._src import config\n"
+                 "m = optx.RESULTS._index_to_message\n")
+    assert len(_private_uses(f)) == 2
+    assert _private("tsjax._colour", None) and _private("tsjax", "_colour")
+    assert not _private("tsjax.internal", "bin_edges")
+
+
+# ------------------------------------------------------------------------------------------
 # start-up: the packages load their names on first use
 
 
@@ -154,6 +258,15 @@ def test_help_and_argument_errors_do_not_import_jax():
         assert code == (0 if "--help" in argv else 2), (argv, code, err)
     assert "one value for all images or one per image (2), got 3" in out[
         " ".join(cases[-1])][1]
+
+
+def test_a_plugin_command_loads_only_its_own_module():
+    code = ("import sys; from tsjax import _cli; p = _cli.build_parser('identify'); "
+            "print(p.parse_args(['identify', '--top', '3']).top); "
+            "print(sorted(m for m in sys.modules if m.startswith('fitting.')))")
+    r = _fresh_python(code)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["3", "['fitting._cli_fit']"], r.stdout
 
 
 def _microscope(thickness=37.25):

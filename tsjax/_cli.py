@@ -1,8 +1,17 @@
 """The ``tsjax`` command: the parser, the shared options and the error handling.
 
-Each command lives in a ``_cli_<group>.py`` module with a ``register(subparsers)``
-function that adds its parser(s) and sets ``run=`` (a function of the parsed arguments
-returning an exit code). Adding a command is adding a module to `_COMMAND_MODULES`.
+Each command lives in a module with a ``register(subparsers)`` function that adds its
+parser(s) and sets ``run=`` (a function of the parsed arguments returning an exit code).
+tsjax's own commands (render, chart, demo) are in `_COMMAND_MODULES`; other packages
+bring theirs through entry points in the ``tsjax.commands`` group, each named after a
+command and pointing at the ``register`` that adds it::
+
+    [project.entry-points."tsjax.commands"]
+    mycommand = "mypackage._cli:register"
+
+A plug-in's module is imported only when its command is run or every command is listed
+(``tsjax --help``, a mistyped command). It builds its parser from `tsjax.internal`'s
+helpers (the argument types, the shared options, `CLIError`).
 
 Nothing here or in the command modules imports JAX (or NumPy, matplotlib, tsjax's
 physics) at module level: ``tsjax --help`` and ``tsjax <command> --help`` only build
@@ -21,8 +30,10 @@ import time
 
 PROG = "tsjax"
 
-# the command modules, in the order their commands are listed by --help
-_COMMAND_MODULES = ("._cli_render", "._cli_fit", "._cli_map")
+# tsjax's own command modules, listed first by --help; then the plug-ins' commands, in
+# the order of their entry points' names
+_COMMAND_MODULES = ("._cli_render",)
+COMMANDS_GROUP = "tsjax.commands"
 
 CACHE_HELP = """\
 compilation cache: tsjax keeps JAX's persistent compilation cache in
@@ -238,8 +249,8 @@ def show_progress(args) -> bool:
 
 def apply_cache_options(args) -> None:
     """Set up the compilation cache as asked, before anything compiles. The environment
-    variables act when tsjax is imported later; when it already is (``tsjax`` imports
-    the package before the command runs) JAX's settings are changed directly."""
+    variables act when tsjax is first used (its names load lazily, after this); where JAX
+    is imported already, its settings are changed directly."""
     if getattr(args, "cache_dir", None) is not None and args.no_cache:
         raise CLIError("--cache-dir and --no-cache exclude each other")
     if getattr(args, "no_cache", False):
@@ -268,7 +279,7 @@ def _cache_small_programs() -> None:
     (benchmarks/cold_start.py). Read from the cache they cost a few ms each."""
     if "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" in os.environ:
         return
-    if "jax" not in sys.modules:  # tsjax not imported yet: JAX reads the variable
+    if "jax" not in sys.modules:  # JAX not imported yet: it reads the variable
         os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"] = "0"
         return
     import jax
@@ -287,7 +298,7 @@ def version() -> str:
 
 
 class Phases:
-    """A progress bar over the phases of a command that really happen (reading, fitting,
+    """A progress bar over the phases of a command that really happen (reading, solving,
     writing): the current phase's name and the time elapsed, refreshed twice a second
     while a long phase runs. Disabled: does nothing."""
 
@@ -349,7 +360,54 @@ def command_line(args) -> str:
     return shlex.join([PROG, *args.argv])
 
 
-def build_parser() -> Parser:
+def _plugin_entries():
+    """(command, "module:function") of every ``tsjax.commands`` entry point, sorted by
+    command. Where no installed distribution declares the group (a source checkout whose
+    installed metadata predates it), the checkout's own pyproject.toml is read instead."""
+    from importlib.metadata import entry_points
+
+    found = {(ep.name, ep.value) for ep in entry_points(group=COMMANDS_GROUP)}
+    if not found:
+        found = set(_checkout_entries())
+    return sorted(found)
+
+
+def _checkout_entries():
+    """The ``tsjax.commands`` table of the pyproject.toml beside this package, if it is
+    tsjax's (a source checkout), else nothing."""
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                        "pyproject.toml")
+    try:
+        import tomllib
+
+        with open(path, "rb") as f:
+            project = tomllib.load(f).get("project", {})
+    except (ImportError, OSError, ValueError):  # Python 3.10, no checkout, unreadable
+        return []
+    if project.get("name") != PROG:
+        return []
+    table = project.get("entry-points", {}).get(COMMANDS_GROUP, {})
+    return [(name, value) for name, value in table.items() if isinstance(value, str)]
+
+
+def _load_register(value):
+    """The function an entry point's ``module:function`` names, or None (with a warning
+    on stderr) where it cannot be loaded: one broken plug-in leaves the other commands."""
+    module, _, attr = value.partition(":")
+    try:
+        obj = importlib.import_module(module.strip())
+        for part in attr.strip().split(".") if attr.strip() else ("register",):
+            obj = getattr(obj, part)
+        return obj
+    except Exception as e:  # noqa: BLE001 - a plug-in's failure is reported, not raised
+        sys.stderr.write(f"{PROG}: warning: the commands of {value!r} could not be "
+                         f"loaded: {' '.join(str(e).split()) or type(e).__name__}\n")
+        return None
+
+
+def build_parser(command=None) -> Parser:
+    """The parser of tsjax's own commands and, unless ``command`` is one of them, of the
+    plug-ins' (only the plug-in that brings ``command``, where one does)."""
     parser = Parser(prog=PROG, description=DESCRIPTION, epilog=EPILOG)
     parser.add_argument("--version", action=_Version, nargs=0,
                         help="show the installed version and exit")
@@ -357,7 +415,24 @@ def build_parser() -> Parser:
                                 parser_class=Parser)
     for name in _COMMAND_MODULES:
         importlib.import_module(name, __package__).register(sub)
+    if command in sub.choices:
+        return parser
+    entries = _plugin_entries()
+    if any(name == command for name, _ in entries):
+        entries = [(name, value) for name, value in entries if name == command]
+    done = set()
+    for _, value in entries:  # one module may bring several commands: registered once
+        if value not in done:
+            done.add(value)
+            register = _load_register(value)
+            if register is not None:
+                register(sub)
     return parser
+
+
+def _command(argv):
+    """The command named in ``argv`` (its first word that is not an option), or None."""
+    return next((a for a in argv if not a.startswith("-")), None)
 
 
 def _one_line_warnings():
@@ -374,8 +449,8 @@ def _one_line_warnings():
 def main(argv=None) -> int:
     """Run the ``tsjax`` command line; returns the exit status (0 on success, 2 for a bad
     argument, 130 when interrupted)."""
-    parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command(argv))
     args = parser.parse_args(argv)
     args.argv = argv
     _one_line_warnings()

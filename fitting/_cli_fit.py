@@ -1,6 +1,7 @@
 """The inverse layer's commands: ``tsjax fit conoscopic``, ``tsjax fit orthoscopic`` and
-``tsjax identify``. Heavy imports (fitting, hence JAX) happen inside the ``run_*``
-functions."""
+``tsjax identify``, plugged into the ``tsjax`` command through the ``tsjax.commands``
+entry points (see `tsjax.internal`). The parsers are built from its helpers;
+heavy imports (the fits, hence JAX) happen inside the ``run_*`` functions."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import sys
 import time
 from types import SimpleNamespace
 
-from ._cli import (
+from tsjax.internal import (
     CLIError,
     Phases,
     add_cache_options,
@@ -194,14 +195,15 @@ def run_fit_conoscopic(args) -> int:
 
 
 def _per_image(values, n, flag):
-    if values is None:
-        return [None] * n
-    if len(values) == 1:
-        return list(values) * n
-    if len(values) != n:
+    """A flag's values (None, or a list) for ``n`` images: one for all, or one each."""
+    from ._per_image import per_image
+
+    one = values is not None and len(values) == 1
+    try:
+        return per_image(values[0] if one else values, n, flag)
+    except ValueError:
         raise CLIError(f"{flag}: one value for all images or one per image ({n}), got "
-                       f"{len(values)}")
-    return list(values)
+                       f"{len(values)}") from None
 
 
 def run_fit_orthoscopic(args) -> int:

@@ -1,6 +1,7 @@
 """``tsjax map``: the c-axis map, the grains, the pole figure and the fabric of a section
-from a stack of images (`fitting.fit_orthoscopic_map`). Heavy imports happen inside
-``run_map``."""
+from a stack of images (`fitting.fit_orthoscopic_map`), plugged into the ``tsjax``
+command through the ``tsjax.commands`` entry points (see `tsjax.internal`). Heavy imports
+happen inside ``run_map``."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import json
 import os
 import time
 
-from ._cli import (
+from tsjax.internal import (
     CLIError,
     Phases,
     add_cache_options,
@@ -23,6 +24,7 @@ from ._cli import (
     version,
     writable_path,
 )
+
 from ._cli_fit import FIT_ACCESSORIES, _accessory, _load_image, _load_mask, _per_image
 
 MAP_EPILOG = """\
