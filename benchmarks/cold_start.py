@@ -111,13 +111,23 @@ def wall(argv, env, cwd, extra=()):
 
 
 def import_times(stderr):
-    """Cumulative import seconds of the top-level ``PACKAGES`` from ``-X importtime``."""
-    out = {}
+    """Cumulative import seconds of each of ``PACKAGES`` from ``-X importtime``: the sum
+    over its outermost imports (tsjax and fitting load their modules on first use, so a
+    package's time is its ``__init__`` plus the submodules loaded later)."""
+    rows = []
     for line in stderr.splitlines():
         m = re.match(r"import time:\s+\d+ \|\s+(\d+) \|( *)(\S+)$", line)
-        if m and m.group(3) in PACKAGES and m.group(3) not in out:
-            out[m.group(3)] = int(m.group(1)) / 1e6
-    return out
+        if m:
+            rows.append((len(m.group(2)), m.group(3).split(".")[0], int(m.group(1)) / 1e6))
+    out, stack = {}, []  # -X importtime lists a module after what it imported: go back
+    for depth, package, seconds in reversed(rows):
+        while stack and stack[-1][0] >= depth:
+            stack.pop()
+        if package in PACKAGES and all(p != package for _, p in stack):
+            out[package] = out.get(package, 0.0) + seconds
+        stack.append((depth, package))
+    order = [package for _, package, _ in rows]
+    return dict(sorted(out.items(), key=lambda kv: order.index(kv[0])))
 
 
 def cli(args, base):
