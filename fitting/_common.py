@@ -3,18 +3,18 @@ program, accessories, colour weights, hashable model closures."""
 
 from __future__ import annotations
 
-import inspect
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import tsjax
-from tsjax import _colour
+import tsjax.internal
+
+from ._per_image import per_image
 
 __all__ = ["Bound", "as_material", "tabulated", "as_fit_accessory", "as_target",
-           "check_mask", "rgb_weights"]
+           "check_mask", "per_image", "rgb_weights"]
 
 
 class Bound:
@@ -50,10 +50,10 @@ def as_material(material):
     if material is None or isinstance(material, tsjax.UniaxialMaterial):
         return material
     if isinstance(material, str):
-        if material.strip().lower() not in tsjax.minerals():
-            raise ValueError(f"material: unknown mineral {material!r}; known: "
-                             f"{', '.join(tsjax.minerals())}")
-        return tsjax.mineral(material)
+        try:
+            return tsjax.mineral(material)
+        except ValueError as e:  # its message names its own argument, ``name``
+            raise ValueError(f"material: {str(e).removeprefix('name: ')}") from None
     raise ValueError(f"material must be None, a mineral name or a UniaxialMaterial, "
                      f"got {material!r}")
 
@@ -126,12 +126,7 @@ def check_mask(mask, shape, name="mask"):
 def rgb_weights(wavelength_bins, illuminant):
     """Midpoints (L,) of equal wavelength bins over 380–780 nm and their linear-sRGB
     weights (L, 3) under ``illuminant`` (unit transmittance → the illuminant's white)."""
-    edges = _colour.bin_edges(wavelength_bins)
+    edges = tsjax.internal.bin_edges(wavelength_bins)
     lam = 0.5 * (edges[1:] + edges[:-1])
-    if "illuminant" in inspect.signature(_colour.bin_weights).parameters:
-        xyz = _colour.bin_weights(edges, illuminant)
-    elif illuminant == "D65":
-        xyz = _colour.bin_weights(edges)
-    else:
-        raise ValueError(f"illuminant: only 'D65' is available, got {illuminant!r}")
-    return lam, xyz @ np.asarray(_colour._xyz_to_rgb_matrix()).T
+    xyz = tsjax.internal.bin_weights(edges, illuminant)
+    return lam, xyz @ np.asarray(tsjax.internal.xyz_to_rgb_matrix()).T

@@ -1,7 +1,10 @@
-"""The public surface: exports, the `fitting` layer's independence, scene objects as
-pytrees, and the data module's metadata."""
+"""The public surface: exports, the layers (tsjax never names `fitting`; neither imports
+another package's privates), the lazy start-up, scene objects as pytrees, and the data
+module's metadata."""
 
+import ast
 import inspect
+import json
 import subprocess
 import sys
 import textwrap
@@ -34,8 +37,9 @@ def test_all_names_resolve():
 def test_public_functions_and_classes_are_exported():
     """Every public class or function defined in a tsjax module and re-exported at the top
     level is listed in __all__ (nothing reachable at `tsjax.X` is accidentally private)."""
+    names = {n: getattr(tsjax, n) for n in dir(tsjax)}  # the lazy names loaded too
     public = {
-        n for n, v in vars(tsjax).items()
+        n for n, v in names.items()
         if not n.startswith("_") and (inspect.isclass(v) or inspect.isfunction(v))
         and getattr(v, "__module__", "").startswith("tsjax")
     }
@@ -48,7 +52,8 @@ def test_fitting_imports_documented_without_stubs():
     assert inspect.getdoc(fitting)
     assert "tsjax" in fitting.__doc__
     stubs = []
-    for name, obj in vars(fitting).items():
+    for name in fitting.__all__:
+        obj = getattr(fitting, name)
         if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
             continue
         try:
@@ -83,6 +88,185 @@ def test_the_subprocess_check_can_detect_an_import():
     """The check above is not vacuous: importing fitting does show in sys.modules."""
     r = _fresh_python("import fitting, sys; assert 'fitting' in sys.modules; print('ok')")
     assert r.returncode == 0, r.stderr
+
+
+# ------------------------------------------------------------------------------------------
+# layers: tsjax never names fitting; nobody imports another package's privates
+
+
+def _sources(*folders, suffix=".py"):
+    for folder in folders:
+        for path in sorted((REPO / folder).rglob(f"*{suffix}")):
+            if "__pycache__" not in path.parts:
+                yield path
+
+
+def test_tsjax_never_names_fitting():
+    """Not in code, not in a docstring: the forward model knows nothing of the layer above
+    (whose commands reach the `tsjax` command line through entry points)."""
+    files = [p for p in (REPO / "tsjax").rglob("*")
+             if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"]
+    assert any(p.name == "_cli.py" for p in files)
+    bad = [str(p.relative_to(REPO)) for p in files
+           if "fitting" in p.read_text(encoding="utf-8", errors="replace").lower()]
+    assert not bad, bad
+
+
+def _imports(tree):
+    """(module, name or None) of every import in ``tree``: ``import a.b`` → ("a.b", None),
+    ``from a import b`` → ("a", "b"); relative imports are left out."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from ((alias.name, None) for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            yield from ((node.module, alias.name) for alias in node.names)
+
+
+def _private(module, name):
+    parts = module.split(".")[1:] + ([name] if name else [])
+    return any(p.startswith("_") and not p.startswith("__") for p in parts)
+
+
+def test_fitting_imports_only_public_tsjax_names():
+    """`fitting` uses tsjax's public names and `tsjax.internal`, never `tsjax._…`."""
+    bad = []
+    for path in _sources("fitting"):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for module, name in _imports(tree):
+            if module.split(".")[0] == "tsjax" and _private(module, name):
+                bad.append(f"{path.name}: {module} {name or ''}")
+        for node in ast.walk(tree):  # tsjax._colour.… reached as an attribute
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id == "tsjax" and node.attr.startswith("_")):
+                bad.append(f"{path.name}:{node.lineno}: tsjax.{node.attr}")
+    assert not bad, bad
+
+
+def _private_uses(path, packages=("jax", "optimistix", "equinox")):
+    """Imports of ``packages``' private modules or names in ``path``, and private
+    attributes reached from them (``optx.RESULTS._index_to_message``)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    aliases, bad = {}, []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] in packages:
+                    aliases[alias.asname or alias.name.split(".")[0]] = alias.name
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            if node.module.split(".")[0] in packages:
+                for alias in node.names:
+                    aliases.setdefault(alias.asname or alias.name, node.module)
+    for module, name in _imports(tree):
+        if module.split(".")[0] in packages and _private(module, name):
+            bad.append(f"import {module} {name or ''}")
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute):
+            chain, v = [node.attr], node.value
+            while isinstance(v, ast.Attribute):
+                chain.append(v.attr)
+                v = v.value
+            if (isinstance(v, ast.Name) and v.id in aliases
+                    and any(a.startswith("_") and not a.startswith("__") for a in chain)):
+                bad.append(f"line {node.lineno}: {v.id}.{'.'.join(reversed(chain))}")
+    return bad
+
+
+def test_no_private_names_of_jax_optimistix_or_equinox():
+    """Only their public names (``optx.RESULTS[result]``, ``jax.config``, the documented
+    `jax.experimental.compilation_cache`), anywhere in the repository's code."""
+    bad = {}
+    for path in _sources("tsjax", "fitting", "tests", "benchmarks", "examples"):
+        found = _private_uses(path)
+        if found:
+            bad[str(path.relative_to(REPO))] = sorted(set(found))
+    assert not bad, bad
+
+
+def test_the_private_name_checks_can_fail(tmp_path):
+    """The scans above are not vacuous."""
+    f = tmp_path / "bad.py"
+    f.write_text("import optimistix as optx\nfrom jax._src import config\n"
+                 "m = optx.RESULTS._index_to_message\n")
+    assert len(_private_uses(f)) == 2
+    assert _private("tsjax._colour", None) and _private("tsjax", "_colour")
+    assert not _private("tsjax.internal", "bin_edges")
+
+
+# ------------------------------------------------------------------------------------------
+# start-up: the packages load their names on first use
+
+
+def test_lazy_names_are_the_public_names():
+    import fitting
+
+    for package in (tsjax, fitting):
+        extra = {"data"} if package is tsjax else set()
+        assert set(package.__all__) == set(package._LAZY) | extra, package.__name__
+        assert set(package.__all__) <= set(dir(package))
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        tsjax.nonexistent  # noqa: B018
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        fitting.nonexistent  # noqa: B018
+
+
+def test_every_public_name_imports_from_a_fresh_process():
+    code = textwrap.dedent("""
+        import sys, tsjax, fitting
+        assert "jax" not in sys.modules, "import tsjax, fitting loaded JAX"
+        for package in (tsjax, fitting):
+            for name in package.__all__:
+                exec(f"from {package.__name__} import {name}")
+        import tsjax.internal
+        for name in tsjax.internal.__all__:
+            exec(f"from tsjax.internal import {name}")
+        print("ok")
+    """)
+    r = _fresh_python(code)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "ok"
+
+
+START_UP_PROBE = textwrap.dedent("""
+    import contextlib, io, json, sys
+    from tsjax.__main__ import main
+    out = {}
+    for argv in json.loads(sys.argv[1]):
+        err = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            try:
+                main(argv)
+            except SystemExit as e:
+                code = e.code
+        out[" ".join(argv)] = [code, err.getvalue(), "jax" in sys.modules]
+    print(json.dumps(out))
+""")
+
+
+def test_help_and_argument_errors_do_not_import_jax():
+    cases = [["--help"], ["fit", "--help"], ["fit", "conoscopic", "--help"], ["map", "--help"],
+             ["render", "--help"], ["nonsense"], ["fit", "conoscopic"],
+             ["render", "--rays", "-3"],
+             ["fit", "orthoscopic", "a.png", "b.png", "--stage", "0", "45",
+              "--accessory", "none", "none", "gypsum"]]
+    r = subprocess.run([sys.executable, "-c", START_UP_PROBE, json.dumps(cases)], cwd=REPO,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for argv in cases:
+        code, err, jax_loaded = out[" ".join(argv)]
+        assert not jax_loaded, (argv, "JAX imported")
+        assert code == (0 if "--help" in argv else 2), (argv, code, err)
+    assert "one value for all images or one per image (2), got 3" in out[
+        " ".join(cases[-1])][1]
+
+
+def test_a_plugin_command_loads_only_its_own_module():
+    code = ("import sys; from tsjax import _cli; p = _cli.build_parser('identify'); "
+            "print(p.parse_args(['identify', '--top', '3']).top); "
+            "print(sorted(m for m in sys.modules if m.startswith('fitting.')))")
+    r = _fresh_python(code)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["3", "['fitting._cli_fit']"], r.stdout
 
 
 def _microscope(thickness=37.25):
