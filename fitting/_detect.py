@@ -162,6 +162,36 @@ def _rim_points(lum, lit, valid):
     return cols[ok] + 0.5, rows[ok] + 0.5
 
 
+def _edge_points(lum, lo, hi, valid):
+    """The aperture's edge, where the isogyres reach it: the sharpest luminance steps whose
+    dark side sits at the noise floor (below 5 % of the range) and whose lit side is lit,
+    thinned to their maxima along the gradient: points ``(x, y)``. The rim is a step blurred
+    by the optics only, the isogyres' and rings' flanks are many pixels wide, so the
+    rim's gradient is the steepest in the image."""
+    h, w = lum.shape
+    gy, gx = np.gradient(lum)
+    g = np.hypot(gx, gy)
+    strong = valid & (g > 0.35 * np.percentile(g[valid], 99.5))
+    rows, cols = np.nonzero(strong)
+    gr = g[rows, cols]
+    ux, uy = gx[rows, cols] / gr, gy[rows, cols] / gr   # towards the lit side
+
+    def at(step):
+        x = np.clip((cols + 0.5 + ux * step).astype(int), 0, w - 1)
+        y = np.clip((rows + 0.5 + uy * step).astype(int), 0, h - 1)
+        return x, y
+
+    keep = np.ones(rows.size, bool)
+    for step in (-1.0, 1.0):   # a maximum along the gradient
+        x, y = at(step)
+        keep &= g[y, x] <= gr
+    x, y = at(-3.0)
+    keep &= lum[y, x] < lo + 0.05 * (hi - lo)
+    x, y = at(3.0)
+    keep &= lum[y, x] > lo + 0.12 * (hi - lo)
+    return cols[keep] + 0.5, rows[keep] + 0.5
+
+
 def _conic(px, py):
     """Rows (N, 6) of the conic's design ``x², xy, y², x, y, 1``."""
     return np.stack([px * px, px * py, py * py, px, py, np.ones_like(px)], axis=-1)
@@ -243,6 +273,31 @@ def _ransac_circle(px, py, rng, tol, trials=300):
     return cx, cy, r, r, 0.0, px[inl], py[inl]
 
 
+def _axis_ellipse(px, py, start, tol, start_tol, rounds=5):
+    """An axis-aligned ellipse ``A x² + C y² + D x + E y + F = 0`` fitted by least squares
+    to the points near it, from ``start`` (an ellipse tuple), the inliers taken again each
+    round within a tolerance that narrows from ``start_tol`` to ``tol``:
+    ``(cx, cy, a, b, 0)`` or None."""
+    cx, cy, a, b = start[:4]
+    for t in np.geomspace(start_tol, tol, rounds):
+        rho = np.hypot((px - cx) / a, (py - cy) / b)
+        inl = np.abs(rho - 1) * math.sqrt(a * b) < t
+        if inl.sum() < 8:
+            return None
+        x, y = px[inl], py[inl]
+        m = np.stack([x * x, y * y, x, y, np.ones_like(x)], axis=-1)
+        c = np.linalg.svd(m, full_matrices=False)[2][-1]
+        A, C, D, E, F = c if c[0] > 0 else -c
+        if not (A > 0 and C > 0):
+            return None
+        cx, cy = -D / (2 * A), -E / (2 * C)
+        k = D * D / (4 * A) + E * E / (4 * C) - F
+        if not k > 0:
+            return None
+        a, b = math.sqrt(k / A), math.sqrt(k / C)
+    return cx, cy, a, b, 0.0
+
+
 def detect_rim(image, mask=None, seed=0):
     """Whether the aperture's rim is in view, and where: ``(kind, (cx, cy, radius))`` with
     ``kind`` ``"whole"`` (the rim inside the frame), ``"clipped"`` (cut by the frame) or
@@ -269,19 +324,45 @@ def detect_rim(image, mask=None, seed=0):
     lit = lum > lo + 0.12 * (hi - lo)
     if (lit & valid).sum() < 20:
         raise ValueError("image: no lit aperture found (the image is dark everywhere)")
-    px, py = _rim_points(lum, lit, valid)
+    rng = np.random.default_rng(seed)
+    # the sharp edge's points are the rim's own: an arc of 30° of them is believed; the
+    # descent test's need 60°
+    for points, sectors in ((_edge_points(lum, lo, hi, valid), 3),
+                            (_rim_points(lum, lit, valid), 6)):
+        found = _rim_from(points, lum, lit, valid, rng, sectors)
+        if found[0] != "none":
+            return found
+    return "none", None
+
+
+def _rim_from(points, lum, lit, valid, rng, min_sectors):
+    """`detect_rim`'s answer from candidate rim points (or ``("none", None)``)."""
+    h, w = lum.shape
+    px, py = points
     if px.size < 12:
         return "none", None
-    rng = np.random.default_rng(seed)
     # a circle first (three points pin it, so an arc is enough), tolerant of a resized
     # photograph's ellipse; an ellipse where the rim's inliers allow one
     ellipse = _ransac_circle(px, py, rng, tol=1.0 + 0.025 * max(h, w))
     if ellipse is None:
         return "none", None
+    # the axis-aligned ellipse of a resized photograph (4 parameters: well posed on a short
+    # arc), else a general one, else the circle: the first that the bands confirm
+    e3 = _axis_ellipse(px, py, ellipse, tol=1.0 + 0.01 * max(h, w),
+                       start_tol=1.0 + 0.025 * max(h, w))
     e2 = _ransac_ellipse(ellipse[5], ellipse[6], rng, tol=1.0 + 0.005 * max(h, w))
-    if e2 is not None and abs(math.log(math.sqrt(e2[2] * e2[3]) / ellipse[2])) < 0.2:
-        ellipse = e2
-    ellipse = ellipse[:5]
+    candidates = [e[:5] for e, most in ((e3, 0.3), (e2, 0.2))
+                  if e is not None and abs(math.log(math.sqrt(e[2] * e[3]) / ellipse[2])) < most]
+    for e in candidates + [ellipse[:5]]:
+        found = _confirmed(e, lit, valid, min_sectors)
+        if found[0] != "none":
+            return found
+    return "none", None
+
+
+def _confirmed(ellipse, lit, valid, min_sectors):
+    """`detect_rim`'s answer for one candidate ellipse, checked by the bands beside it."""
+    h, w = lit.shape
     ex, ey, ea, eb, et = ellipse
     if not (4 < min(ea, eb) and max(ea, eb) < 1.5 * min(ea, eb) and max(ea, eb) < 5 * max(h, w)):
         return "none", None
@@ -298,7 +379,7 @@ def detect_rim(image, mask=None, seed=0):
     sectors = np.unique(((ang[outer] + np.pi) / (np.pi / 18)).astype(int))
     dark_beyond = 1.0 - lit[outer].mean()
     lit_inside = lit[inner].mean()
-    if sectors.size < 6 or dark_beyond < 0.75 or lit_inside < 0.4:
+    if sectors.size < min_sectors or dark_beyond < 0.75 or lit_inside < 0.4:
         return "none", None
     # the ellipse's extent along x and y
     half_x = np.hypot(ea * c, eb * s_)

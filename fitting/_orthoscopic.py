@@ -18,6 +18,7 @@ from ._common import (
     as_material,
     as_target,
     check_mask,
+    per_image,
     rgb_weights,
     tabulated,
 )
@@ -186,14 +187,6 @@ def _as_images(images, mask):
     return np.stack(out)
 
 
-def _per_image(value, n, name):
-    if isinstance(value, (list, tuple)):
-        if len(value) != n:
-            raise ValueError(f"{name}: one value per image ({n}), got {len(value)}")
-        return list(value)
-    return [value] * n
-
-
 def _stage_harmonic(colours, stage_deg, polarizer_deg):
     """The extinction direction mod 90° (degrees) from the 4θ harmonic of the crossed
     images' brightness: I(θ) ∝ sin² 2(φ + θ − P), in closed form (least squares over
@@ -234,8 +227,9 @@ def _merged(a, b):
     """Two sets of solutions as one, best first."""
     order = np.argsort(np.concatenate([a.costs, b.costs]), kind="stable")
     pick = lambda xs, ys: [(list(xs) + list(ys))[i] for i in order]
+    costs = np.concatenate([a.costs, b.costs])[order]
     return a._replace(values=pick(a.values, b.values), derived=pick(a.derived, b.derived),
-                      sigma=pick(a.sigma, b.sigma), costs=np.concatenate([a.costs, b.costs])[order],
+                      sigma=pick(a.sigma, b.sigma), costs=costs,
                       results=pick(a.results, b.results),
                       steps=np.concatenate([a.steps, b.steps])[order],
                       fitted=pick(a.fitted, b.fitted))
@@ -302,7 +296,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     if stage.shape != (n,) or not np.all(np.isfinite(stage)):
         raise ValueError(f"stage_deg must hold one finite angle per image ({n}), got "
                          f"{stage_deg!r}")
-    accs = [as_fit_accessory(a) for a in _per_image(accessory, n, "accessory")]
+    accs = [as_fit_accessory(a) for a in per_image(accessory, n, "accessory")]
     plates = [a for a in accs if a is not None]
     if len({(float(a.retardation_550_nm), float(a.slow_axis_deg)) for a in plates}) > 1:
         raise ValueError("accessory: the images must share one plate (or none)")

@@ -12,7 +12,6 @@ import pytest
 from photographs import ORTHO_PLATES, ORTHO_STAGES, orthoscopic_photograph
 
 import fitting
-import tsjax
 from fitting import _engine
 
 pytestmark = pytest.mark.filterwarnings("ignore::tsjax.ValidRangeWarning")
