@@ -36,6 +36,7 @@ _PRIOR_WEIGHT = 1e-3    # a dispersion factor's prior: 1 ± 1 weighs as a 1e-3 r
 # the rich camera's look: its bounds (an S-curve from none to strong, saturation from a
 # little less to a vivid boost, the lamp from bluer than daylight to tungsten's 2850 K
 # when the illuminant given is D65) and the looks every start is tried with
+_LED_SHARE = ("bounded", -0.25, 1.25)  # a share: 0 and 1 are natural, not implausible
 _RICH_BOUNDS = {"tone": ("bounded", -0.2, 0.8), "saturation": ("bounded", 0.8, 1.8),
                 "lamp_mired": ("bounded", -250.0, 450.0)}
 _LOOK_NAMES = ("tone", "saturation", "lamp_mired", "lamp_led")
@@ -205,7 +206,7 @@ def _on_bound(values, spec, margin=0.02):
     """Whether a bounded value sits on its bound: an implausible camera, lamp or dispersion
     that a wrong order hides behind."""
     for name, p in spec.items():
-        if p.free and isinstance(p.kind, tuple):
+        if p.free and isinstance(p.kind, tuple) and p.kind is not _LED_SHARE:
             _, lo, hi = p.kind
             if min(values[name] - lo, hi - values[name]) < margin * (hi - lo):
                 return True
@@ -273,10 +274,10 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             ``tone`` (−0.2 to 0.8) and a ``saturation`` boost (0.8–1.8) on the encoded
             values, and the lamp's spectrum relative to ``illuminant``: tilted as a black
             body's by ``lamp_mired`` (−250 to 450 mired; tungsten is ~+200 from D65) after
-            a fraction ``lamp_led`` of it is a white LED's. Each has a weak prior at the
-            plain camera. ``"auto"`` (default): the simple camera, then the rich one when
-            the simple leaves more than 1.5 % of the colours unexplained (rms over the
-            mean colour), kept if it halves the cost; a note says so.
+            a share ``lamp_led`` (−0.25 to 1.25) of it is a white LED's. Each has a weak
+            prior at the plain camera. ``"auto"`` (default): the simple camera, then the
+            rich one when the simple leaves more than 1.5 % of the colours unexplained
+            (rms over the mean colour), kept if it halves the cost; a note says so.
 
     Returns:
         A `FitResult` with ``retardation_nm``, ``slow_axis_deg`` (the slow direction at
@@ -393,7 +394,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
                  "tone": Param(0.0, True, _RICH_BOUNDS["tone"]),
                  "saturation": Param(1.0, True, _RICH_BOUNDS["saturation"]),
                  "lamp_mired": Param(0.0, True, _RICH_BOUNDS["lamp_mired"]),
-                 "lamp_led": Param(0.0, True, "real")}
+                 "lamp_led": Param(0.0, True, _LED_SHARE)}
     data["led_weights"] = jnp.asarray(rgb_weights(wavelength_bins, _LED)[1], float)
     # a basin is an order (a quarter of 550 nm of retardation) and a slow/fast choice
     basins = np.floor(gammas / 137.5).astype(int) * 4 + \
