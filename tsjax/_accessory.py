@@ -26,8 +26,8 @@ import jax.numpy as jnp
 
 from ._checks import as_float_array, check_finite
 from ._jones import Paths
-from ._material import UniaxialMaterial
-from ._minerals import mineral
+from .materials._catalogue import mineral
+from .materials._material import UniaxialMaterial
 
 __all__ = ["Accessory", "RetarderPlate", "QuartzWedge", "ACCESSORIES", "as_accessory",
            "through_accessory"]

@@ -18,9 +18,9 @@ from tqdm import tqdm
 
 from . import _colour
 from ._interference_map import IntensityMap, InterferenceMap, PaperMap
-from ._material import UniaxialMaterial
 from ._microscope import Microscope
 from ._sampler import MonteCarlo, Quadrature, Sampler
+from .materials._material import UniaxialMaterial
 
 __all__ = ["render", "Image", "ValidRangeWarning"]
 

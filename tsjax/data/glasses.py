@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .._dispersion import Sellmeier
+from ..materials._dispersion import Sellmeier
 
 __all__ = ["GlassEntry", "GLASSES"]
 

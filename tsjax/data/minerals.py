@@ -5,7 +5,7 @@ Each `MineralEntry` carries:
 
 - ``n_o``, ``n_e``: the typical ordinary and extraordinary indices. Quartz, calcite,
   corundum and rutile carry dispersion formulas (coefficients in µm units, see
-  `tsjax._dispersion`; the materials built from them take wavelengths in nm). The others
+  `tsjax.materials._dispersion`; the materials built from them take wavelengths in nm). The others
   are constants for the sodium D line (589.3 nm) with no dispersion, and their
   ``valid_range_nm`` is ``(589.3, 589.3)``: the mineral handbooks tabulate ranges of
   composition, not dispersion curves, so a constant typical value is the honest entry.
@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .._dispersion import InversePole, Sellmeier
+from ..materials._dispersion import InversePole, Sellmeier
 
 __all__ = ["MineralEntry", "MINERALS", "OPTIC_CLASSES"]
 

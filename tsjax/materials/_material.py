@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import equinox as eqx
 
-from ._checks import check_finite
+from .._checks import check_finite
 from ._dispersion import Constant, Dispersion
 
 __all__ = ["UniaxialMaterial", "IsotropicMaterial"]

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from ..data.minerals import MINERALS
 from ._material import UniaxialMaterial
-from .data.minerals import MINERALS
 
 __all__ = ["mineral", "minerals"]
 

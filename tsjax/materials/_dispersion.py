@@ -12,7 +12,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ._checks import as_float_array
+from .._checks import as_float_array
 
 __all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy"]
 
