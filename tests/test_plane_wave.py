@@ -7,23 +7,23 @@ import pytest
 from helpers import ATOL, cast, e_index_normal, random_plates
 
 import tsjax
-from tsjax._interface import ModeSet, reflection, transmission
-from tsjax._jones import coherent_intensity
 from tsjax._mounting import face_factors
-from tsjax._oblique import oblique_slab_vectors
-from tsjax._plate import (
-    normal_incidence_vectors,
-    paths_through,
-    slab_amplitudes,
-    slab_vectors,
-)
-from tsjax._uniaxial import (
+from tsjax.optics._faces import ModeSet, reflection, transmission
+from tsjax.optics._jones import coherent_intensity
+from tsjax.optics._modes import (
     isotropic_kz,
     isotropic_modes,
     optic_axis,
     poynting_z,
     uniaxial_kz,
     uniaxial_modes,
+)
+from tsjax.optics._oblique import oblique_slab_vectors
+from tsjax.optics._slab import (
+    normal_incidence_vectors,
+    paths_through,
+    slab_amplitudes,
+    slab_vectors,
 )
 
 LAMBDAS = np.array([400.0, 486.1, 550.0, 589.3, 656.3, 760.0])

@@ -12,12 +12,12 @@ import numpy as np
 from ._accessory import Accessory, as_accessory, through_accessory
 from ._checks import as_float_array, check_finite
 from ._colour import SPECTRAL_RANGE_NM
-from ._jones import Paths, coherent_intensity
 from ._mounting import Mounting, as_mounting, face_factors, normal_incidence_factor
-from ._oblique import oblique_slab_vectors
-from ._plate import check_model, normal_incidence_vectors, slab_vectors
 from ._specimen import Specimen
-from ._uniaxial import optic_axis
+from .optics._jones import Paths, coherent_intensity
+from .optics._modes import optic_axis
+from .optics._oblique import oblique_slab_vectors
+from .optics._slab import check_model, normal_incidence_vectors, slab_vectors
 
 __all__ = ["Microscope", "MODES", "CONOSCOPES", "Tracer", "WaveTracer",
            "NormalIncidenceTracer", "wave_transmittance"]

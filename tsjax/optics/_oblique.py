@@ -1,6 +1,6 @@
 """The slab's pupil fields for any wave direction in closed form: conoscopy's ray kernel.
 
-This is the same physics as `tsjax._plate.slab_vectors` (exact anisotropic Fresnel
+This is the same physics as `tsjax.optics._slab.slab_vectors` (exact anisotropic Fresnel
 transmission at both faces, one pass), solved by hand in the frame of the plane of
 incidence and written as scalar arithmetic, so that XLA fuses a ray's whole computation
 into a handful of loops. The tests check it against the general 2 × 2 mode-matching
@@ -14,7 +14,7 @@ along x is right (a conoscope's pixel is centred on K = 0 only when both image s
 are odd, and ``na`` enters K as ``na · (u, v)``, whose derivative there is zero anyway).
 Exactly along the optic axis (within ~sqrt(eps)) gradients with respect to the axis and
 the wave direction miss a first-order term of the isotropic switch (about 1 % there,
-as in `tsjax._plate.slab_vectors`); values are exact.
+as in `tsjax.optics._slab.slab_vectors`); values are exact.
 
 In the frame turned by β, the azimuth of ``K = (kx, ky)``, the wave is ``(kt, 0, kz)``
 and the optic axis ``(a, b, c_z)``. The tangential fields ``(E_x, E_y, H_x, H_y)`` of
@@ -31,7 +31,7 @@ and ``kz1 E_y − H_x``. Exit (crystal → ``n2``): a forward mode m and the ref
 backward modes q give ``B q = (kz2 H_y − n2² E_x, −(kz2 E_y + H_x))_m`` with rows
 ``n2² E_x − kz2 H_y`` and ``kz2 E_y + H_x`` over the backward modes, and then
 ``τ_s = E_y``, ``τ_p = H_y / n2`` of the total field. Near the optic axis both modes
-switch together to the isotropic pair, as in `tsjax._uniaxial.uniaxial_modes` (the
+switch together to the isotropic pair, as in `tsjax.optics._modes.uniaxial_modes` (the
 forward and the backward waves each on their own test).
 """
 
@@ -40,7 +40,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._uniaxial import safe_sqrt
+from ._modes import safe_sqrt
 
 __all__ = ["oblique_slab_vectors"]
 
@@ -52,7 +52,7 @@ def _solve2(m00, m01, m10, m11, r0, r1):
 
 def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
                          pre=(1.0, 1.0), post=(1.0, 1.0), factor=None):
-    """`tsjax._plate.slab_vectors` for the ``"fresnel"`` model, in closed form.
+    """`tsjax.optics._slab.slab_vectors` for the ``"fresnel"`` model, in closed form.
 
     Arguments:
         n_o, n_e: the crystal's indices.
@@ -78,7 +78,7 @@ def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
     kt = kx * cb + ky * sb  # |K|, with its radial derivative also at K = 0
     a = cx * cb + cy * sb
     b = cy * cb - cx * sb
-    # the k_z of the o and e waves (`tsjax._uniaxial.uniaxial_kz` with K = (kt, 0))
+    # the k_z of the o and e waves (`tsjax.optics._modes.uniaxial_kz` with K = (kt, 0))
     no2 = n_o * n_o
     delta = (n_e - n_o) * (n_e + n_o)
     big_a = no2 + delta * cz * cz

@@ -7,11 +7,11 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ._checks import as_float_array, check_finite, common_float_dtype
-from ._interface import ModeSet, transmission
+from .._checks import as_float_array, check_finite, common_float_dtype
+from .._specimen import Plate
+from ._faces import ModeSet, transmission
 from ._jones import Paths, coherent_intensity, pupil_to_ps
-from ._specimen import Plate
-from ._uniaxial import (
+from ._modes import (
     isotropic_kz,
     isotropic_modes,
     optic_axis,
