@@ -32,7 +32,6 @@ import numpy as np  # noqa: E402
 
 import tsjax  # noqa: E402
 from tsjax._colour import bin_edges  # noqa: E402
-from tsjax._mounting import face_factors  # noqa: E402
 from tsjax.optics._faces import ModeSet, reflection, transmission  # noqa: E402
 from tsjax.optics._modes import (  # noqa: E402
     isotropic_kz,
@@ -44,6 +43,7 @@ from tsjax.optics._modes import (  # noqa: E402
 )
 from tsjax.optics._oblique import oblique_slab_vectors  # noqa: E402
 from tsjax.optics._slab import slab_vectors  # noqa: E402
+from tsjax.scene._mounting import face_factors  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from berreman import transmittance as maxwell_6x6  # noqa: E402  (shares no code with tsjax)

@@ -7,7 +7,6 @@ import pytest
 from helpers import ATOL, cast, e_index_normal, random_plates
 
 import tsjax
-from tsjax._mounting import face_factors
 from tsjax.optics._faces import ModeSet, reflection, transmission
 from tsjax.optics._jones import coherent_intensity
 from tsjax.optics._modes import (
@@ -25,6 +24,7 @@ from tsjax.optics._slab import (
     slab_amplitudes,
     slab_vectors,
 )
+from tsjax.scene._mounting import face_factors
 
 LAMBDAS = np.array([400.0, 486.1, 550.0, 589.3, 656.3, 760.0])
 

@@ -13,7 +13,7 @@ import sys
 
 # each public name and the module that defines it
 _SUBMODULES = {
-    "._accessory": ("ACCESSORIES", "Accessory", "QuartzWedge", "RetarderPlate"),
+    ".scene._accessory": ("ACCESSORIES", "Accessory", "QuartzWedge", "RetarderPlate"),
     "._colour": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
                  "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
     ".materials._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
@@ -21,14 +21,14 @@ _SUBMODULES = {
     ".optics._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
     ".materials._material": ("IsotropicMaterial", "UniaxialMaterial"),
     "._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
-    "._microscope": ("Microscope", "wave_transmittance"),
+    ".scene._microscope": ("Microscope", "wave_transmittance"),
     ".materials._catalogue": ("mineral", "minerals"),
-    "._mounting": ("Mounting",),
+    ".scene._mounting": ("Mounting",),
     ".optics._slab": ("jones_matrix", "plane_wave_transmittance"),
     "._render": ("Image", "ValidRangeWarning", "render"),
     "._cache": ("enable_compilation_cache",),
     "._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
-    "._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
+    ".scene._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
 }
 _LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 

@@ -18,9 +18,9 @@ from tqdm import tqdm
 
 from . import _colour
 from ._interference_map import IntensityMap, InterferenceMap, PaperMap
-from ._microscope import Microscope
 from ._sampler import MonteCarlo, Quadrature, Sampler
 from .materials._material import UniaxialMaterial
+from .scene._microscope import Microscope
 
 __all__ = ["render", "Image", "ValidRangeWarning"]
 

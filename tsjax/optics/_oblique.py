@@ -63,7 +63,7 @@ def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
             object twice when they are the same medium (the power scale is then 1).
         pre, post, factor: (p, s) factors of further isotropic faces before and after
             the crystal, and a common factor ``(num, den)`` of them all (see
-            `tsjax._mounting.face_factors`); None: the power scale sqrt(kz_out / kz_in).
+            `tsjax.scene._mounting.face_factors`); None: the power scale sqrt(kz_out / kz_in).
 
     Returns:
         ``(w_o, w_e, kz_o, dkz)``: the o and e paths' output fields in the pupil as pairs

@@ -8,7 +8,7 @@ import jax
 import jax.numpy as jnp
 
 from .._checks import as_float_array, check_finite, common_float_dtype
-from .._specimen import Plate
+from ..scene._specimen import Plate
 from ._faces import ModeSet, transmission
 from ._jones import Paths, coherent_intensity, pupil_to_ps
 from ._modes import (
@@ -78,7 +78,7 @@ def slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out, model, pre=
     ``(w_x, w_y)``. Independent of the thickness; the phases follow as ``k0 kz d``.
 
     ``pre`` and ``post`` are (p, s) factors of further isotropic faces before and after
-    the slab (a mounting, see `tsjax._mounting.face_factors`)."""
+    the slab (a mounting, see `tsjax.scene._mounting.face_factors`)."""
     j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
     cb, sb, _ = transverse_basis(kx, ky)
     e_in = pupil_to_ps(polarizer_rad, cb, sb)

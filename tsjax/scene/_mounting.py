@@ -11,9 +11,9 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from .data.glasses import GLASSES
-from .materials._material import IsotropicMaterial
-from .optics._modes import isotropic_kz
+from ..data.glasses import GLASSES
+from ..materials._material import IsotropicMaterial
+from ..optics._modes import isotropic_kz
 
 __all__ = ["Mounting", "as_mounting", "face_factors", "normal_incidence_factor"]
 

@@ -9,15 +9,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._checks import as_float_array, check_finite
+from .._colour import SPECTRAL_RANGE_NM
+from ..optics._jones import Paths, coherent_intensity
+from ..optics._modes import optic_axis
+from ..optics._oblique import oblique_slab_vectors
+from ..optics._slab import check_model, normal_incidence_vectors, slab_vectors
 from ._accessory import Accessory, as_accessory, through_accessory
-from ._checks import as_float_array, check_finite
-from ._colour import SPECTRAL_RANGE_NM
 from ._mounting import Mounting, as_mounting, face_factors, normal_incidence_factor
 from ._specimen import Specimen
-from .optics._jones import Paths, coherent_intensity
-from .optics._modes import optic_axis
-from .optics._oblique import oblique_slab_vectors
-from .optics._slab import check_model, normal_incidence_vectors, slab_vectors
 
 __all__ = ["Microscope", "MODES", "CONOSCOPES", "Tracer", "WaveTracer",
            "NormalIncidenceTracer", "wave_transmittance"]

@@ -24,10 +24,10 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ._checks import as_float_array, check_finite
-from .materials._catalogue import mineral
-from .materials._material import UniaxialMaterial
-from .optics._jones import Paths
+from .._checks import as_float_array, check_finite
+from ..materials._catalogue import mineral
+from ..materials._material import UniaxialMaterial
+from ..optics._jones import Paths
 
 __all__ = ["Accessory", "RetarderPlate", "QuartzWedge", "ACCESSORIES", "as_accessory",
            "through_accessory"]

@@ -9,9 +9,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._checks import as_float_array, check_finite
-from .materials._material import UniaxialMaterial
-from .optics._modes import optic_axis
+from .._checks import as_float_array, check_finite
+from ..materials._material import UniaxialMaterial
+from ..optics._modes import optic_axis
 
 __all__ = ["Specimen", "Local", "Plate", "Wedge", "GrainSection", "voronoi_section"]
 
