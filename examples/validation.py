@@ -31,7 +31,7 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 import tsjax  # noqa: E402
-from tsjax._colour import bin_edges  # noqa: E402
+from tsjax.colour._cie import bin_edges  # noqa: E402
 from tsjax.optics._faces import ModeSet, reflection, transmission  # noqa: E402
 from tsjax.optics._modes import (  # noqa: E402
     isotropic_kz,

@@ -190,7 +190,7 @@ def test_render_wedge_is_black_at_its_thin_edge_and_a_warm_render_skips_colour(t
     assert rgb.shape[:2] == (8, 64)
     assert rgb[:, 0].mean() < 0.1 < rgb[:, -1].mean()  # d = 0 at the left edge
     # the second run finds colour-science's tables stored beside the compilation cache
-    # (tsjax._colour) and need not import it (about a second of a fresh process)
+    # (tsjax.colour._cie) and need not import it (about a second of a fresh process)
     r = ok(subprocess.run([sys.executable, "-c", MODULES_PROBE, *args], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=TIMEOUT_S))
     assert r.stderr.strip().splitlines()[-1] == "imported:", r.stderr

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tsjax
-from tsjax._colour import bin_edges, bin_weights, sample_weights
+from tsjax.colour._cie import bin_edges, bin_weights, sample_weights
 
 CMFS = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
 KNEE = (6 / 29) ** 3

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import tsjax
-from tsjax import _colour
+from tsjax.colour import _cie as _colour
 
 OBSERVER = "CIE 1931 2 Degree Standard Observer"
 QUARTZ = tsjax.mineral("quartz")

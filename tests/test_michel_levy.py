@@ -1,4 +1,4 @@
-"""Michel-Lévy interference colours and chart (tsjax._michel_levy)."""
+"""Michel-Lévy interference colours and chart (tsjax.colour._michel_levy)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import tsjax
-from tsjax._colour import white_xyz, xyz_to_lab
-from tsjax._michel_levy import michel_levy, michel_levy_xyz, plot_michel_levy
+from tsjax.colour._cie import white_xyz, xyz_to_lab
+from tsjax.colour._michel_levy import michel_levy, michel_levy_xyz, plot_michel_levy
 
 
 @pytest.fixture(scope="module")

@@ -128,7 +128,7 @@ def test_monte_carlo_conoscopy_matches_plane_waves_and_keeps_the_aperture():
     i, j = np.arange(h)[:, None, None, None], np.arange(w)[None, :, None, None]
     u = (2 * (j + f[None, None, None, :]) - w) / min(h, w)
     v = (h - 2 * (i + f[None, None, :, None])) / min(h, w)
-    edges = tsjax._colour.bin_edges(4)
+    edges = tsjax.colour._cie.bin_edges(4)
     lam = 0.5 * (edges[1:] + edges[:-1])
     centre = ((2 * np.arange(w) + 1 - w) / w) ** 2 + ((h - 2 * np.arange(h)[:, None] - 1) / h) ** 2
     inside = centre <= 1

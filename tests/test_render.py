@@ -7,7 +7,7 @@ import pytest
 from helpers import cast
 
 import tsjax
-from tsjax._colour import bin_edges
+from tsjax.colour._cie import bin_edges
 
 QUARTZ = tsjax.mineral("quartz")
 CALCITE = tsjax.mineral("calcite")

@@ -14,13 +14,13 @@ import sys
 # each public name and the module that defines it
 _SUBMODULES = {
     ".scene._accessory": ("ACCESSORIES", "Accessory", "QuartzWedge", "RetarderPlate"),
-    "._colour": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
-                 "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
+    ".colour._cie": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
+                     "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
     ".materials._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
     "._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
     ".optics._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
     ".materials._material": ("IsotropicMaterial", "UniaxialMaterial"),
-    "._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
+    ".colour._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
     ".scene._microscope": ("Microscope", "wave_transmittance"),
     ".materials._catalogue": ("mineral", "minerals"),
     ".scene._mounting": ("Mounting",),

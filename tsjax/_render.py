@@ -16,9 +16,9 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
-from . import _colour
 from ._interference_map import IntensityMap, InterferenceMap, PaperMap
 from ._sampler import MonteCarlo, Quadrature, Sampler
+from .colour import _cie as _colour
 from .materials._material import UniaxialMaterial
 from .scene._microscope import Microscope
 

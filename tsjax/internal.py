@@ -50,14 +50,14 @@ from ._cli import (
 )
 
 if TYPE_CHECKING:  # for type checkers and readers; loaded by __getattr__ at run time
-    from ._colour import _xyz_to_rgb_matrix as xyz_to_rgb_matrix
-    from ._colour import bin_edges, bin_weights
+    from .colour._cie import _xyz_to_rgb_matrix as xyz_to_rgb_matrix
+    from .colour._cie import bin_edges, bin_weights
 
 # loaded on first use: name → (module, its name there)
 _LAZY = {
-    "bin_edges": ("._colour", "bin_edges"),
-    "bin_weights": ("._colour", "bin_weights"),
-    "xyz_to_rgb_matrix": ("._colour", "_xyz_to_rgb_matrix"),
+    "bin_edges": (".colour._cie", "bin_edges"),
+    "bin_weights": (".colour._cie", "bin_weights"),
+    "xyz_to_rgb_matrix": (".colour._cie", "_xyz_to_rgb_matrix"),
 }
 
 __all__ = [

@@ -10,7 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._checks import as_float_array, check_finite
-from .._colour import SPECTRAL_RANGE_NM
+from ..colour._cie import SPECTRAL_RANGE_NM
 from ..optics._jones import Paths, coherent_intensity
 from ..optics._modes import optic_axis
 from ..optics._oblique import oblique_slab_vectors

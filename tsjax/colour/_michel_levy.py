@@ -4,7 +4,7 @@ A birefringent plate with its vibration directions at 45° to the polars transmi
 fraction ``sin²(π Γ(λ) / λ)`` of the light between crossed polars and
 ``cos²(π Γ(λ) / λ)`` between parallel polars, where ``Γ = |Δn| · d`` is its retardation
 in nm. Weighting that transmittance by CIE D65 and the CIE 1931 2° observer (the weights of
-`tsjax._colour`) gives the interference colour of each retardation; the colours are
+`tsjax.colour._cie`) gives the interference colour of each retardation; the colours are
 written in `jax.numpy` and so are differentiable with respect to the retardation.
 
 Reference wavelength: with a ``dispersion``, ``Γ`` is the retardation at
@@ -26,8 +26,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._checks import as_float_array
-from ._colour import SPECTRAL_RANGE_NM, bin_weights, spectrum_to_xyz, xyz_to_srgb
+from .._checks import as_float_array
+from ._cie import SPECTRAL_RANGE_NM, bin_weights, spectrum_to_xyz, xyz_to_srgb
 
 __all__ = ["michel_levy", "michel_levy_xyz", "plot_michel_levy"]
 
@@ -151,7 +151,7 @@ def michel_levy_xyz(retardation_nm, polars="crossed", dispersion=None,
 
     The spectrum is integrated over 380–780 nm in 1 nm bins: each bin's weight is the
     exact integral of D65 × CMF over it (summed from the 0.05 nm table of
-    `tsjax._colour`), and the transmittance is taken at the bin centre. Against an
+    `tsjax.colour._cie`), and the transmittance is taken at the bin centre. Against an
     independent 0.125 nm float64 integration with colour-science this is within
     ΔE2000 ≈ 0.01 (float32) for Γ up to 4000 nm (tests/test_michel_levy.py), so no finer
     grid is needed. Differentiable with respect to ``retardation_nm`` (and a dispersion's
