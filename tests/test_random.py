@@ -14,7 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from tsjax import _random
+from tsjax.rendering import _random
 
 # Compiled once per shape (eager JAX would compile each of the hash's ops on its own).
 hash32 = jax.jit(_random.hash32)

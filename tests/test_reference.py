@@ -9,7 +9,7 @@ import pytest
 from berreman import transmittance as reference_transmittance
 
 import tsjax
-from tsjax._render import _trace_batch
+from tsjax.rendering._render import _trace_batch
 
 
 def test_fresnel_model_matches_independent_maxwell_solve():
@@ -172,7 +172,7 @@ def test_ray_loop_memory_does_not_depend_on_the_ray_count():
     state = imap.init(n, chunk, True, jnp.float32)
 
     def temp_bytes(n_chunks):
-        args = (state, tsjax._render._cast(scope, jnp.float32), None,
+        args = (state, tsjax.rendering._render._cast(scope, jnp.float32), None,
                 jnp.zeros(4, jnp.uint32), jnp.uint32(0), jnp.int32(0), jnp.int32(0), sampler,
                 imap, (48, 64), 40, 380.0, 10.0, chunk, n_chunks, jnp.float32)
         compiled = eqx.filter_jit(_trace_batch).lower(*args).compile()

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import tsjax
-from tsjax import _cache, _render
+from tsjax import _cache
+from tsjax.rendering import _render
 
 SAMPLER = tsjax.Quadrature(1, 2)
 

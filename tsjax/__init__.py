@@ -17,7 +17,7 @@ _SUBMODULES = {
     ".colour._cie": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
                      "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
     ".materials._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
-    "._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
+    ".rendering._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
     ".optics._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
     ".materials._material": ("IsotropicMaterial", "UniaxialMaterial"),
     ".colour._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
@@ -25,9 +25,10 @@ _SUBMODULES = {
     ".materials._catalogue": ("mineral", "minerals"),
     ".scene._mounting": ("Mounting",),
     ".optics._slab": ("jones_matrix", "plane_wave_transmittance"),
-    "._render": ("Image", "ValidRangeWarning", "render"),
+    ".rendering._image": ("Image",),
+    ".rendering._render": ("ValidRangeWarning", "render"),
     "._cache": ("enable_compilation_cache",),
-    "._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
+    ".rendering._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
     ".scene._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
 }
 _LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}

@@ -31,8 +31,8 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from .optics._jones import Paths, coherent_intensity
-from .optics._modes import safe_sqrt
+from ..optics._jones import Paths, coherent_intensity
+from ..optics._modes import safe_sqrt
 
 __all__ = ["InterferenceMap", "IntensityMap", "PaperMap"]
 
