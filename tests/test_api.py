@@ -106,7 +106,7 @@ def test_tsjax_never_names_fitting():
     (whose commands reach the `tsjax` command line through entry points)."""
     files = [p for p in (REPO / "tsjax").rglob("*")
              if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"]
-    assert any(p.name == "_cli.py" for p in files)
+    assert any(p.name == "_main.py" for p in files)
     bad = [str(p.relative_to(REPO)) for p in files
            if "fitting" in p.read_text(encoding="utf-8", errors="replace").lower()]
     assert not bad, bad
@@ -261,7 +261,8 @@ def test_help_and_argument_errors_do_not_import_jax():
 
 
 def test_a_plugin_command_loads_only_its_own_module():
-    code = ("import sys; from tsjax import _cli; p = _cli.build_parser('identify'); "
+    code = ("import sys; from tsjax.cli import _main as _cli; "
+            "p = _cli.build_parser('identify'); "
             "print(p.parse_args(['identify', '--top', '3']).top); "
             "print(sorted(m for m in sys.modules if m.startswith('fitting.')))")
     r = _fresh_python(code)

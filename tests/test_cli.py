@@ -3,7 +3,7 @@ process (which inherits the environment, so it shares the persistent compilation
 it runs without the suite's x64 and strict promotion). Small images throughout; the fit
 targets are rendered here with `tsjax.render` and saved as PNGs. Bad arguments must give
 one line on stderr, exit status 2 and no traceback — checked in subprocesses for the
-cases a user meets first, and in-process (`tsjax._cli.main`) for the rest."""
+cases a user meets first, and in-process (`tsjax.cli._main.main`) for the rest."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ import pytest
 import tifffile
 
 import tsjax
-from tsjax._cli import main
+from tsjax.cli._main import main
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(
@@ -73,7 +73,7 @@ HELP_PROBE = textwrap.dedent("""
     pkg = types.ModuleType("tsjax")
     pkg.__path__ = [sys.argv[1]]
     sys.modules["tsjax"] = pkg
-    from tsjax import _cli
+    from tsjax.cli import _main as _cli
     out = {}
     for cmd in json.loads(sys.argv[2]):
         buf = io.StringIO()

@@ -7,12 +7,12 @@ no arguments.
     tsjax fit conoscopic IMAGE ... | tsjax fit orthoscopic IMAGES... --stage ...
     tsjax identify [--report fit.json] [--retardation-nm 550] ...
 
-``tsjax --help`` and ``tsjax <command> --help`` tell the rest (`tsjax._cli`).
+``tsjax --help`` and ``tsjax <command> --help`` tell the rest (`tsjax.cli._main`).
 """
 
 from __future__ import annotations
 
-from ._cli import main
+from .cli._main import main
 
 __all__ = ["main"]
 

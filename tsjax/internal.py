@@ -5,7 +5,7 @@ or go between releases without notice; users should stay with `tsjax`'s public n
 
 The command line, for a package that brings its own ``tsjax`` commands (an entry point
 in the ``tsjax.commands`` group naming a ``register(subparsers)`` function; see
-`tsjax._cli`):
+`tsjax.cli._main`):
 
 - `CLIError`: a bad argument found while running: one line on stderr, exit status 2;
 - argument types for ``type=``: `finite_float`, `positive_float`, `nonnegative_float`,
@@ -29,7 +29,7 @@ Colour, as tsjax computes it (loaded on first use; they import JAX):
 import importlib
 from typing import TYPE_CHECKING
 
-from ._cli import (
+from .cli._main import (
     CLIError,
     Phases,
     add_cache_options,

@@ -7,7 +7,7 @@ import json
 import os
 import time
 
-from ._cli import (
+from ._main import (
     CLIError,
     add_cache_options,
     add_progress_options,

@@ -32,7 +32,7 @@ PROG = "tsjax"
 
 # tsjax's own command modules, listed first by --help; then the plug-ins' commands, in
 # the order of their entry points' names
-_COMMAND_MODULES = ("._cli_render",)
+_COMMAND_MODULES = ("._commands",)
 COMMANDS_GROUP = "tsjax.commands"
 
 CACHE_HELP = """\
@@ -375,8 +375,8 @@ def _plugin_entries():
 def _checkout_entries():
     """The ``tsjax.commands`` table of the pyproject.toml beside this package, if it is
     tsjax's (a source checkout), else nothing."""
-    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                        "pyproject.toml")
+    here = os.path.dirname(os.path.abspath(__file__))  # <checkout>/tsjax/cli
+    path = os.path.join(os.path.dirname(os.path.dirname(here)), "pyproject.toml")
     try:
         import tomllib
 
