@@ -6,6 +6,13 @@ The names below are loaded on first use (PEP 562, as SciPy and scikit-image load
 lazily): ``import tsjax`` alone imports neither JAX nor the physics, so that the
 ``tsjax`` command answers ``--help`` at once. `tsjax.internal` is the semi-public tier
 for downstream libraries (no stability promise).
+
+The private modules behind these names are grouped by concept in subpackages, whose
+own ``__init__`` imports nothing: `tsjax.optics` (the plane-wave physics of the
+slab), `tsjax.materials` (dispersion, materials, the mineral catalogue over
+`tsjax.data`), `tsjax.scene` (specimens, mounting, accessories, the microscope),
+`tsjax.rendering` (`render`, the samplers, the interference maps, `Image`),
+`tsjax.colour` (the CIE tables, Michel-Lévy) and `tsjax.cli` (the ``tsjax`` command).
 """
 
 import importlib
