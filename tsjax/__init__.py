@@ -6,6 +6,13 @@ The names below are loaded on first use (PEP 562, as SciPy and scikit-image load
 lazily): ``import tsjax`` alone imports neither JAX nor the physics, so that the
 ``tsjax`` command answers ``--help`` at once. `tsjax.internal` is the semi-public tier
 for downstream libraries (no stability promise).
+
+The private modules behind these names are grouped by concept in subpackages, whose
+own ``__init__`` imports nothing: `tsjax.optics` (the plane-wave physics of the
+slab), `tsjax.materials` (dispersion, materials, the mineral catalogue over
+`tsjax.data`), `tsjax.scene` (specimens, mounting, accessories, the microscope),
+`tsjax.rendering` (`render`, the samplers, the interference maps, `Image`),
+`tsjax.colour` (the CIE tables, Michel-Lévy) and `tsjax.cli` (the ``tsjax`` command).
 """
 
 import importlib
@@ -13,22 +20,23 @@ import sys
 
 # each public name and the module that defines it
 _SUBMODULES = {
-    "._accessory": ("ACCESSORIES", "Accessory", "QuartzWedge", "RetarderPlate"),
-    "._colour": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
-                 "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
-    "._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
-    "._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
-    "._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
-    "._material": ("IsotropicMaterial", "UniaxialMaterial"),
-    "._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
-    "._microscope": ("Microscope", "wave_transmittance"),
-    "._minerals": ("mineral", "minerals"),
-    "._mounting": ("Mounting",),
-    "._plate": ("jones_matrix", "plane_wave_transmittance"),
-    "._render": ("Image", "ValidRangeWarning", "render"),
+    ".scene._accessory": ("ACCESSORIES", "Accessory", "QuartzWedge", "RetarderPlate"),
+    ".colour._cie": ("SPECTRAL_RANGE_NM", "spectrum_to_xyz", "srgb_decode", "srgb_encode",
+                     "white_xyz", "xyz_to_lab", "xyz_to_linear_srgb", "xyz_to_srgb"),
+    ".materials._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
+    ".rendering._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
+    ".optics._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
+    ".materials._material": ("IsotropicMaterial", "UniaxialMaterial"),
+    ".colour._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
+    ".scene._microscope": ("Microscope", "wave_transmittance"),
+    ".materials._catalogue": ("mineral", "minerals"),
+    ".scene._mounting": ("Mounting",),
+    ".optics._slab": ("jones_matrix", "plane_wave_transmittance"),
+    ".rendering._image": ("Image",),
+    ".rendering._render": ("ValidRangeWarning", "render"),
     "._cache": ("enable_compilation_cache",),
-    "._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
-    "._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
+    ".rendering._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
+    ".scene._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
 }
 _LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 

@@ -5,7 +5,7 @@ or go between releases without notice; users should stay with `tsjax`'s public n
 
 The command line, for a package that brings its own ``tsjax`` commands (an entry point
 in the ``tsjax.commands`` group naming a ``register(subparsers)`` function; see
-`tsjax._cli`):
+`tsjax.cli._main`):
 
 - `CLIError`: a bad argument found while running: one line on stderr, exit status 2;
 - argument types for ``type=``: `finite_float`, `positive_float`, `nonnegative_float`,
@@ -29,7 +29,7 @@ Colour, as tsjax computes it (loaded on first use; they import JAX):
 import importlib
 from typing import TYPE_CHECKING
 
-from ._cli import (
+from .cli._main import (
     CLIError,
     Phases,
     add_cache_options,
@@ -50,14 +50,14 @@ from ._cli import (
 )
 
 if TYPE_CHECKING:  # for type checkers and readers; loaded by __getattr__ at run time
-    from ._colour import _xyz_to_rgb_matrix as xyz_to_rgb_matrix
-    from ._colour import bin_edges, bin_weights
+    from .colour._cie import _xyz_to_rgb_matrix as xyz_to_rgb_matrix
+    from .colour._cie import bin_edges, bin_weights
 
 # loaded on first use: name → (module, its name there)
 _LAZY = {
-    "bin_edges": ("._colour", "bin_edges"),
-    "bin_weights": ("._colour", "bin_weights"),
-    "xyz_to_rgb_matrix": ("._colour", "_xyz_to_rgb_matrix"),
+    "bin_edges": (".colour._cie", "bin_edges"),
+    "bin_weights": (".colour._cie", "bin_weights"),
+    "xyz_to_rgb_matrix": (".colour._cie", "_xyz_to_rgb_matrix"),
 }
 
 __all__ = [
