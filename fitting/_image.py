@@ -123,7 +123,7 @@ def _white_level(white_level, raw):
     return int(white_level)
 
 
-def load_stack(path_or_arrays, *, linear: bool = False) -> np.ndarray:
+def load_stack(path_or_arrays, *, linear: bool = False, white_level=None) -> np.ndarray:
     """A stack of images (a focus or stage-rotation series) as float32 linear-light RGB,
     shape (N, H, W, 3), values in [0, 1].
 
@@ -137,6 +137,9 @@ def load_stack(path_or_arrays, *, linear: bool = False) -> np.ndarray:
               with ``load_image(path, page=k)``);
             - a 4-D array (N, H, W, C), C in 1, 3, 4.
         linear: as in :func:`load_image`.
+        white_level: as in :func:`load_image`, one for the whole stack (``"auto"`` reads
+            it off the largest value of any image, so that the images keep their
+            relative brightness); integer images of one dtype only.
 
     All images must have the same height and width. Single frames may be constant (a
     frame at extinction can be all black); the stack as a whole may not.
@@ -186,8 +189,18 @@ def load_stack(path_or_arrays, *, linear: bool = False) -> np.ndarray:
                 f"{name}: all images must have the same size; {wheres[0]} is "
                 f"{first[0]} x {first[1]} px but {where} is {raw.shape[0]} x {raw.shape[1]} px"
             )
+    level = None
+    if white_level is not None:
+        dtypes = {raw.dtype for raw in raws}
+        if len(dtypes) != 1:
+            raise ValueError(f"white_level: the images of {name} have different dtypes "
+                             f"({', '.join(sorted(map(str, dtypes)))}); give one per load")
+        # the stack's peak, in its dtype: one full scale for every image
+        level = _white_level(white_level, np.array([raw.max() for raw in raws],
+                                                   dtype=raws[0].dtype))
     stack = np.stack(
-        [_to_linear_rgb(raw, where, linear) for raw, where in zip(raws, wheres, strict=True)]
+        [_to_linear_rgb(raw, where, linear, level)
+         for raw, where in zip(raws, wheres, strict=True)]
     )
     _check_not_constant(stack, name)
     return stack

@@ -452,3 +452,19 @@ def test_load_image_white_level_for_12_bit_data():
         fitting.load_image(raw, white_level="max")
     with pytest.raises(ValueError, match="white_level"):
         fitting.load_image(raw.astype(np.float32) / 4095, white_level=4095)
+
+
+def test_load_stack_white_level_is_one_for_the_stack():
+    """A 12-bit stage series in 16-bit files: one full scale, read off the brightest image,
+    so that a darker frame (a grain near extinction) stays darker."""
+    rng = np.random.default_rng(1)
+    bright = rng.integers(0, 4096, (6, 6, 3)).astype(np.uint16)
+    bright[0, 0] = 4000
+    dark = (bright // 8).astype(np.uint16)
+    stack = fitting.load_stack([bright, dark], linear=True, white_level="auto")
+    np.testing.assert_allclose(stack[0], bright / 4095.0, rtol=1e-6)
+    np.testing.assert_allclose(stack[1], dark / 4095.0, rtol=1e-6)
+    with pytest.raises(ValueError, match="white_level"):
+        fitting.load_stack([bright, dark.astype(np.uint8)], white_level="auto")
+    with pytest.raises(ValueError, match="white_level"):
+        fitting.load_stack([bright, dark], white_level=1000)
