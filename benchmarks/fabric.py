@@ -186,8 +186,15 @@ def main(argv=None):
     parser.add_argument("--size", type=int, default=200, help="image side, pixels")
     parser.add_argument("--grains", type=int, default=120)
     parser.add_argument("--quick", action="store_true", help="quartz, point fabric only")
+    parser.add_argument("--check", action="store_true",
+                        help="assert the targets: median c-axis error ≤ 1°, dip right in "
+                             "≥ 98 %% of the grains, a 1000² stack in ≤ 30 s")
     args = parser.parse_args(argv)
-    warnings.simplefilter("ignore")  # ice's constant indices (ValidRangeWarning)
+    # ice's indices are tabulated at 589 nm only (constant in the visible): that warning,
+    # and nothing else, is expected
+    import tsjax
+
+    warnings.filterwarnings("ignore", category=tsjax.ValidRangeWarning)
     cases = [("quartz", 30.0), ("ice", 250.0)]
     kinds = ["point", "girdle", "random"]
     if args.quick:
@@ -211,6 +218,11 @@ def main(argv=None):
     print(f"all: median c-axis error {np.median(err):.3f}° (target ≤ 1°), p90 "
           f"{np.percentile(err, 90):.2f}°, dip resolved and right in {dip.mean():.1%} of "
           f"{dip.size} grains with tilt 10–80° (target ≥ 98 %)")
+    bad = []
+    if np.median(err) > 1.0:
+        bad.append(f"median c-axis error {np.median(err):.3f}° > 1°")
+    if dip.mean() < 0.98:
+        bad.append(f"dip right in {dip.mean():.1%} < 98 %")
     stack, _ = render_stack("quartz", 30.0, fabric_axes("random", 60, np.random.default_rng(0)),
                             200, 2000.0, 0)
     for devices in (1, 2):
@@ -218,6 +230,11 @@ def main(argv=None):
         print(f"1000 × 1000 × 8 stack, {n} CPU device(s): fit {fit:.1f} s + segment "
               f"{seg:.1f} s = {fit + seg:.1f} s ({g} grains; target ≤ 30 s); the first run "
               f"in a fresh process, compiling: {first:.1f} s")
+        if fit + seg > 30.0:
+            bad.append(f"1000² stack on {n} device(s): {fit + seg:.1f} s > 30 s")
+    if args.check:
+        assert not bad, "fabric: " + "; ".join(bad)
+        print("fabric: every target met")
 
 
 if __name__ == "__main__":
