@@ -515,7 +515,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     other = float(runs[1][1].costs[0] / max(best.costs[0], 1e-30)) if len(runs) == 2 else None
 
     # --- the camera the photograph needs, then the fine grid ---------------------------
-    def refine(solved, g, camera_, spec_, steps, window_=None, bins=None):
+    def refine(solved, g, camera_, spec_, steps, window_=None, bins=None, solver_=solver):
         gr_, d_, st_ = grid_data(g, window_)
         if bins is not None:
             d_.update(_wavelength_data(bins))
@@ -530,7 +530,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
               for n, p in spec_.items()}
         sol = solve(Bound(_model, st_), derive, sp, d_, jnp.asarray(gr_.image.reshape(-1, 3),
                     float), jnp.asarray(gr_.weight.reshape(-1), float), {}, camera=camera_,
-                    solver=solver, max_steps=steps, n_refine=1, image_shape=(g, g),
+                    solver=solver_, max_steps=steps, n_refine=1, image_shape=(g, g),
                     prior_variance=_PRIOR_SCALE**2)
         return gr_, sol, sp
 
@@ -569,11 +569,17 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     # the last steps: the whole frame on the fine grid, with every wavelength bin; where
     # they end on their step budget, more of them (the same program) until the cost stops
     # falling (by 1e-4 relative): the solution is then converged in the sense that counts
-    gr_final, final, spec_final = refine(fine_start, grid, fine_cam, fine_spec, _FINE_STEPS)
+    # (from a converged coarse solution: a parameter step of 1e-3 of its value is far
+    # below its error, and the fine grid's steps are the fit's dearest)
+    fine_solver = solver if solver is not None else optx.LevenbergMarquardt(rtol=1e-3,
+                                                                           atol=1e-5)
+    gr_final, final, spec_final = refine(fine_start, grid, fine_cam, fine_spec, _FINE_STEPS,
+                                         solver_=fine_solver)
     for _ in range(_EXTRA_ROUNDS):
         if successful(final.results[0]):
             break
-        _, again, _ = refine(final, grid, fine_cam, spec_final, _FINE_STEPS)
+        _, again, _ = refine(final, grid, fine_cam, spec_final, _FINE_STEPS,
+                             solver_=fine_solver)
         stalled = again.costs[0] >= final.costs[0] * (1 - 1e-4)
         if again.costs[0] <= final.costs[0]:
             final = again
