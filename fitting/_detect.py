@@ -304,14 +304,15 @@ def detect_rim(image, mask=None, seed=0):
     ``"none"`` (no rim in view: the lit field fills the frame), the circle then None;
     ``radius`` is the geometric mean of the rim ellipse's semi-axes.
 
-    Rim points are lit pixels beyond which the image stays dark out to the frame's edge
-    (`_rim_points`); an ellipse (a resized photograph's rim; axis ratio below 1.5) is
-    fitted to them by RANSAC (`_ransac_ellipse`, tolerance 1 px + 1 % of the frame) and
-    believed where its arc in view spans at least 60°, with a dark
-    band beyond it (≥ 75 % of the pixels from 1.06 to 1.2 radii below the lit threshold,
-    in the brightest channel)
-    and a mostly lit band inside (≥ 40 % from 0.8 to 0.95 radii: the isogyres darken the
-    rest).
+    Rim points are first the sharpest steps whose dark side sits at the noise floor
+    (`_edge_points`), then, if those give no rim, lit pixels beyond which the image stays
+    dark out to the frame's edge (`_rim_points`). A circle is found among them by RANSAC,
+    then an axis-aligned ellipse (`_axis_ellipse`, well posed on a short arc) or a general
+    one (`_ransac_ellipse`; axis ratio below 1.5). The first candidate is believed whose
+    arc in view spans at least 30° (edge points) or 60° (the others), with a dark band
+    beyond it (≥ 75 % of the pixels from 1.06 to 1.2 radii below the lit threshold, in the
+    brightest channel) and a mostly lit band inside (≥ 40 % from 0.8 to 0.95 radii: the
+    isogyres darken the rest).
     """
     # the brightest channel: a deep blue or red ring is lit, outside the aperture none is
     lum = _box_blur(np.asarray(image, float).max(axis=-1), 1)

@@ -36,7 +36,7 @@ _PRIOR_WEIGHT = 1e-3    # a dispersion factor's prior: 1 ± 1 weighs as a 1e-3 r
 # the rich camera's look: its bounds (an S-curve from none to strong, saturation from a
 # little less to a vivid boost, the lamp from bluer than daylight to tungsten's 2850 K
 # when the illuminant given is D65) and the looks every start is tried with
-_LED_SHARE = ("bounded", -0.25, 1.25)  # a share: 0 and 1 are natural, not implausible
+_LED_SHARE = ("bounded", -0.25, 1.25)  # a share: 0 and 1 are natural (not demoted)
 _RICH_BOUNDS = {"tone": ("bounded", -0.2, 0.8), "saturation": ("bounded", 0.8, 1.8),
                 "lamp_mired": ("bounded", -250.0, 450.0)}
 _LOOK_NAMES = ("tone", "saturation", "lamp_mired", "lamp_led")
@@ -206,7 +206,7 @@ def _on_bound(values, spec, margin=0.02):
     """Whether a bounded value sits on its bound: an implausible camera, lamp or dispersion
     that a wrong order hides behind."""
     for name, p in spec.items():
-        if p.free and isinstance(p.kind, tuple) and p.kind is not _LED_SHARE:
+        if p.free and isinstance(p.kind, tuple) and name != "lamp_led":
             _, lo, hi = p.kind
             if min(values[name] - lo, hi - values[name]) < margin * (hi - lo):
                 return True
