@@ -187,7 +187,7 @@ def bench_identify(n, grains=3):
     """Random minerals of the database, ``grains`` grains each at random orientations in a
     30 µm section: top-3 rate of fit → identify against the Bayes classifier that knows
     the true retardations."""
-    from fitting._identify import bayes_classifier
+    from fitting.identification._identify import bayes_classifier
     from tsjax.data import MINERALS
 
     names = [k for k, e in MINERALS.items() if getattr(e, "optic_class", "uniaxial")

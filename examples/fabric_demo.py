@@ -84,7 +84,7 @@ def main():
     sizes = np.bincount(labels.reshape(-1), minlength=len(axes)).astype(float)
     truth, fit = (fitting.orientation_tensor(axes, weights=sizes), grains.fabric())
 
-    from fitting._fabric import _mplstereonet
+    from fitting.fabric._plot import _mplstereonet
 
     _mplstereonet()  # registers the stereonet projection (without its import warning)
     fig = Figure(figsize=(13.0, 6.6), dpi=100)

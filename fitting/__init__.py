@@ -28,15 +28,18 @@ import importlib
 
 # each public name and the module that defines it
 _SUBMODULES = {
-    "._conoscopic": ("fit_conoscopic",),
-    "._degrade": ("degrade",),
-    "._fabric": ("Fabric", "c_axis_colours", "c_axis_from_trend_plunge",
-                 "orientation_tensor", "plot_c_axis_map", "plot_pole_figure", "trend_plunge"),
-    "._identify": ("Evidence", "Identification", "identify"),
-    "._image": ("load_image", "load_stack"),
-    "._map": ("Grains", "OrientationMap", "fit_orthoscopic_map"),
-    "._orthoscopic": ("fit_orthoscopic",),
-    "._result": ("FitResult",),
+    ".conoscopic._fit": ("fit_conoscopic",),
+    ".core._degrade": ("degrade",),
+    ".fabric._plot": ("c_axis_colours", "plot_c_axis_map", "plot_pole_figure"),
+    ".fabric._statistics": ("Fabric", "c_axis_from_trend_plunge", "orientation_tensor",
+                            "trend_plunge"),
+    ".identification._evidence": ("Evidence",),
+    ".identification._identify": ("Identification", "identify"),
+    ".core._image": ("load_image", "load_stack"),
+    ".map._fit": ("fit_orthoscopic_map",),
+    ".map._results": ("Grains", "OrientationMap"),
+    ".orthoscopic._fit": ("fit_orthoscopic",),
+    ".core._result": ("FitResult",),
 }
 _LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 

@@ -267,7 +267,7 @@ def test_a_plugin_command_loads_only_its_own_module():
             "print(sorted(m for m in sys.modules if m.startswith('fitting.')))")
     r = _fresh_python(code)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["3", "['fitting._cli_fit']"], r.stdout
+    assert r.stdout.splitlines() == ["3", "['fitting.cli', 'fitting.cli._fit']"], r.stdout
 
 
 def _microscope(thickness=37.25):

@@ -83,10 +83,10 @@ HELP_PROBE = textwrap.dedent("""
             except SystemExit as e:
                 assert e.code == 0, (cmd, e.code)
         out[" ".join(cmd)] = buf.getvalue()
-    # fitting's own commands come from fitting._cli_*: the package is imported, its fits
+    # fitting's own commands come from fitting.cli: the package is imported, its fits
     # are not
     heavy = sorted(m for m in sys.modules if m in ("jax", "numpy", "matplotlib", "colour")
-                   or m.startswith("fitting.") and not m.startswith("fitting._cli"))
+                   or m.startswith("fitting.") and not m.startswith("fitting.cli"))
     print(json.dumps(dict(help=out, heavy=heavy)))
 """)
 

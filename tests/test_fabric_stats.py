@@ -1,13 +1,18 @@
-"""Fabric plots and statistics (`fitting._fabric`): trend and plunge, the colour look-up,
-the map and pole-figure plots, the orientation tensor and Woodcock's shape."""
+"""Fabric plots and statistics (`fitting.fabric._plot`, `fitting.fabric._statistics`):
+trend and plunge, the colour look-up, the map and pole-figure plots, the orientation
+tensor and Woodcock's shape."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from fitting import _fabric as fb
+from fitting.fabric import _plot, _statistics
+
+# the fabric's two modules under one name
+fb = SimpleNamespace(**{**vars(_statistics), **vars(_plot)})
 
 mplstereonet = fb._mplstereonet()  # registers the projection, without its import warning
 

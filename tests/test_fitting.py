@@ -22,8 +22,11 @@ from matplotlib.figure import Figure
 
 import fitting
 import tsjax
-from fitting import _conoscopic, _detect, _engine, _orthoscopic, _params
-from fitting._params import Param
+from fitting.conoscopic import _detect
+from fitting.conoscopic import _fit as _conoscopic
+from fitting.core import _engine, _params
+from fitting.core._params import Param
+from fitting.orthoscopic import _fit as _orthoscopic
 
 NA = 0.85
 FRAME = (136, 160)   # every conoscopic target: one shape, one compiled fit per structure
@@ -239,7 +242,7 @@ def test_conoscopic_result_object(calcite_fit, tmp_path):
     r = calcite_fit
     assert r.kind == "conoscopic"
     g = r.geometry["grid"]  # the last working grid, chosen by the ring density
-    assert g in fitting._working.GRIDS
+    assert g in fitting.conoscopic._working.GRIDS
     assert r.geometry["frame"] == FRAME and r.geometry["rim"] == "whole"
     assert r.geometry["cell_px"] == pytest.approx((FRAME[0] / g, FRAME[1] / g))
     assert r.rendered.shape == r.target.shape == r.residual.shape == (g, g, 3)

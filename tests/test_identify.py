@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import fitting
-from fitting._identify import _apparent, bayes_classifier
+from fitting.identification._identify import bayes_classifier
+from fitting.identification._likelihood import _apparent
 from tsjax.data import MINERALS
 
 SPECIES = tuple(n for n, e in MINERALS.items() if not e.members)

@@ -116,7 +116,7 @@ def test_png_16bit_colour_keeps_all_16_bits(tmp_path, channels):
 def test_png_16bit_falls_back_to_8_bits_with_a_warning(tmp_path, monkeypatch):
     """Where the 16-bit decode (which leans on Pillow's internals) fails, the PNG is read
     at Pillow's 8 bits, and the reader says so."""
-    from fitting import _image
+    from fitting.core import _image
 
     def broken(*args):
         raise RuntimeError("no")

@@ -16,7 +16,7 @@ import pytest
 
 import fitting
 import tsjax
-from fitting import _map
+from fitting.map import _physics, _results, _solve
 
 SIZE = 40
 POLARS = [0.0, 22.5, 45.0, 67.5, 22.5, 67.5, 22.5, 67.5]
@@ -27,7 +27,7 @@ AZIMUTHS = np.array([30.0, -120.0, 75.0, 160.0, -40.0, 110.0])
 
 
 def _lower(tilt, az):
-    return _map._lower_c_axis(np.asarray(tilt), np.asarray(az))
+    return _results._lower_c_axis(np.asarray(tilt), np.asarray(az))
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +83,7 @@ def _grain_errors(grains, section):
 
 def test_closed_form_extinction_start():
     """The 4θ harmonic of I = K sin² 2(φ + θ − P) gives φ mod 90° and K exactly."""
-    setup = _map._Setup(mode="generic", normal=(0, 1, 2, 3), oblique=(), crossed=(0, 1, 2, 3),
+    setup = _physics._Setup(mode="generic", normal=(0, 1, 2, 3), oblique=(), crossed=(0, 1, 2, 3),
                         n_images=4, n_orders=1, n_az=1, n_dip=1, steps=0)
     stage = jnp.array([0.0, 10.0, 35.0, 70.0])
     pol = jnp.array([0.0, 5.0, 0.0, 20.0])
@@ -91,7 +91,7 @@ def test_closed_form_extinction_start():
     for phi in (0.0, 12.0, 47.0, 89.0):
         s = jnp.sin(2 * jnp.deg2rad(phi + stage - pol)) ** 2
         target = s[:, None] * k[None, :]
-        got_phi, got_k = _map._harmonic(target, jnp.ones(4), dict(stage_deg=stage,
+        got_phi, got_k = _solve._harmonic(target, jnp.ones(4), dict(stage_deg=stage,
                                                                 polarizer_deg=pol), setup)
         assert abs((np.rad2deg(float(got_phi)) - phi + 45) % 90 - 45) < 1e-9
         np.testing.assert_allclose(got_k, k, atol=1e-12)
@@ -243,7 +243,7 @@ def test_sharded_over_devices_equals_one_device_in_float32():
         assert (many.dip_resolved == one.dip_resolved).all()
         truth = np.asarray(sec.labels)
         t, a = np.asarray(sec.tilt_deg)[truth], np.asarray(sec.azimuth_deg)[truth]
-        err = np.abs(np.sum(fitting._map._lower_c_axis(t, a) * many.c_axis, -1))
+        err = np.abs(np.sum(_results._lower_c_axis(t, a) * many.c_axis, -1))
         assert np.median(np.rad2deg(np.arccos(np.clip(err, 0, 1)))) < 0.5
         print("ok")
     """)

@@ -12,7 +12,7 @@ import pytest
 from photographs import ORTHO_PLATES, ORTHO_STAGES, orthoscopic_photograph
 
 import fitting
-from fitting import _engine
+from fitting.core import _engine
 
 pytestmark = pytest.mark.filterwarnings("ignore::tsjax.ValidRangeWarning")
 

@@ -17,7 +17,8 @@ from scipy.ndimage import gaussian_filter
 
 import fitting
 import tsjax
-from fitting import _detect, _quality, _working
+from fitting.conoscopic import _detect, _working
+from fitting.core import _quality
 
 # the photographs' minerals include some tabulated at 589.3 nm only (beryl, dolomite)
 pytestmark = pytest.mark.filterwarnings("ignore::tsjax.ValidRangeWarning")
@@ -201,7 +202,7 @@ def test_fit_conoscopic_refuses_bad_photograph_options(outside):
 def test_the_host_order_map_uses_the_fit_s_affine_pupil():
     """`_orders` (numpy, picks the grid and the order mask) and `_pupil` (the traced model)
     map pixels to the pupil alike: the order at the melatope is 0, and ρ agrees."""
-    from fitting import _conoscopic
+    from fitting.conoscopic import _model as _conoscopic
 
     p = dict(centre_x=40.0, centre_y=30.0, radius_px=55.0, aspect=1.15, shear=0.05,
              tilt_deg=0.0, azimuth_deg=0.0, birefringence_thickness_nm=5000.0)

@@ -362,14 +362,23 @@ def command_line(args) -> str:
 
 def _plugin_entries():
     """(command, "module:function") of every ``tsjax.commands`` entry point, sorted by
-    command. Where no installed distribution declares the group (a source checkout whose
-    installed metadata predates it), the checkout's own pyproject.toml is read instead."""
+    command. Run from a source checkout, the checkout's own pyproject.toml gives tsjax's
+    entries in place of the installed metadata's: an editable install records them when
+    it is installed, and they go stale when a command's module moves (or predate the
+    group). Other distributions' entries come from their metadata."""
     from importlib.metadata import entry_points
 
-    found = {(ep.name, ep.value) for ep in entry_points(group=COMMANDS_GROUP)}
-    if not found:
-        found = set(_checkout_entries())
-    return sorted(found)
+    checkout = _checkout_entries()
+    found = {(ep.name, ep.value) for ep in entry_points(group=COMMANDS_GROUP)
+             if not (checkout and _distribution(ep) == PROG)}
+    return sorted(found | set(checkout))
+
+
+def _distribution(ep):
+    """The name of the distribution that declares the entry point ``ep`` (or None)."""
+    dist = getattr(ep, "dist", None)
+    name = getattr(dist, "name", None) if dist is not None else None
+    return name.lower().replace("_", "-") if isinstance(name, str) else None
 
 
 def _checkout_entries():

@@ -100,7 +100,7 @@ def _load_image(path, what, *, linear, page, allow_constant=False):
             return fitting.load_image(path, linear=linear, page=page)
         except ValueError as e:
             raise CLIError(f"{what} {path!r}: {_strip_where(e, path)}") from None
-    from fitting import _image  # the decoding rules of load_image, without its
+    from ..core import _image  # the decoding rules of load_image, without its
     # refusal of uniform images
 
     where = f"{what} {path!r}"
@@ -196,7 +196,7 @@ def run_fit_conoscopic(args) -> int:
 
 def _per_image(values, n, flag):
     """A flag's values (None, or a list) for ``n`` images: one for all, or one each."""
-    from ._per_image import per_image
+    from ..core._per_image import per_image
 
     one = values is not None and len(values) == 1
     try:

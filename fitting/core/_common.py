@@ -13,7 +13,7 @@ import tsjax.internal
 
 from ._per_image import per_image
 
-__all__ = ["Bound", "as_material", "tabulated", "as_fit_accessory", "as_target",
+__all__ = ["Bound", "as_material", "as_mineral", "tabulated", "as_fit_accessory", "as_target",
            "check_mask", "per_image", "rgb_weights"]
 
 
@@ -45,15 +45,21 @@ class _Tabulated(eqx.Module):
         return jnp.interp(wavelength_nm, self.wavelength_nm, self.index)
 
 
+def as_mineral(name, argname="material"):
+    """`tsjax.mineral` (``name`` a mineral's name, any case), its ValueError naming
+    ``argname``."""
+    try:
+        return tsjax.mineral(name)
+    except ValueError as e:  # its message names its own argument, ``name``
+        raise ValueError(f"{argname}: {str(e).removeprefix('name: ')}") from None
+
+
 def as_material(material):
     """None, a mineral name or a `tsjax.UniaxialMaterial` → a UniaxialMaterial or None."""
     if material is None or isinstance(material, tsjax.UniaxialMaterial):
         return material
     if isinstance(material, str):
-        try:
-            return tsjax.mineral(material)
-        except ValueError as e:  # its message names its own argument, ``name``
-            raise ValueError(f"material: {str(e).removeprefix('name: ')}") from None
+        return as_mineral(material)
     raise ValueError(f"material must be None, a mineral name or a UniaxialMaterial, "
                      f"got {material!r}")
 

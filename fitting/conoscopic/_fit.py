@@ -1,33 +1,28 @@
 """`fit_conoscopic`: the optic axis, the retardation scale and a photograph's geometry from
 one interference figure.
 
-The photograph's geometry: a pixel offset ``(x − cx, cy − y)`` from the microscope's axis
-(the pupil's centre) maps to the direction ``K = NA · S⁻¹ · offset / radius``, with
-``S = exp([[a, s], [s, −a]])`` a symmetric, unit-determinant stretch (pixel aspect
-``e^{2a}``, shear ``s``): a resized or anamorphic photograph's circles are ellipses. (A
-rotation of the camera is the polariser's and the azimuth's, which are fitted in the
-image's frame.) The rim (K = NA) may be whole, clipped by the frame, or outside it: with no
+The aperture's rim (K = NA, the pupil's edge; the geometry and the forward model are
+`fitting.conoscopic._model`'s) may be whole, clipped by the frame, or outside it: with no
 rim in view, the frame's centre is taken as the axis (a prior of 3 % of the frame, which
 the standard errors carry) and the scale comes from the rings.
 
-The photograph is averaged onto a fixed working grid (`fitting._working`): a coarse one
-for the global search, then a finer one chosen by the ring density for the last steps, so
-the compiled programs depend on the grids, never on the photograph's size.
+The photograph is averaged onto a fixed working grid (`fitting.conoscopic._working`): a
+coarse one for the global search, then a finer one chosen by the ring density for the last
+steps, so the compiled programs depend on the grids, never on the photograph's size.
 """
 
 from __future__ import annotations
 
 import math
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import optimistix as optx
 
 import tsjax
 
-from . import _detect, _quality, _working
-from ._common import (
+from ..core import _quality
+from ..core._common import (
     Bound,
     as_fit_accessory,
     as_material,
@@ -36,18 +31,15 @@ from ._common import (
     rgb_weights,
     tabulated,
 )
-from ._engine import Camera, Prediction, result_message, solve, successful
-from ._params import Param
-from ._result import FitResult
+from ..core._engine import Camera, result_message, solve, successful
+from ..core._params import Param
+from ..core._result import FitResult
+from . import _detect, _working
+from ._model import _PRIOR_SCALE, _blur, _derive, _model, _orders
 
 __all__ = ["fit_conoscopic"]
 
-_REFERENCE_NM = 550.0  # where retardation and birefringence are reported
-_EDGE_CELLS = 0.35     # softness of the aperture edge, working cells
-_BLUR_TAPS = 4         # half-width of the blur kernel, working cells
 _CENTRE_PRIOR = 0.03   # with no rim in view: the axis at the frame's centre, ± 3 % of it
-_SCALE_PRIOR = 1.5     # and, thickness unknown, the rim ~1.2 × the half-diagonal, ×/÷ 1.5
-_PRIOR_SCALE = 0.1     # a prior's standard score in residual units (one pixel off by 0.1)
 _FINE_STEPS = 12       # Levenberg–Marquardt steps on the fine grid
 _EXTRA_ROUNDS = 3      # more last-step rounds where the solver ran out of steps
 _STRUCTURED_CHI2 = 4.0  # residuals this many times the image's noise: try the rich camera
@@ -62,162 +54,6 @@ _VISIBLE_ORDERS = 8    # fringes past this order wash out in white light: not re
 _RETARDATION_GRID_NM = np.geomspace(40.0, 200000.0, 218)
 _SIGN_EVIDENCE = 1.05  # the cost ratio of the other sign needed to claim the optic sign
 _RANK_BLUR_PX = 1.0    # the blur (working cells) at which the global stage ranks starts
-
-
-def _axis_angles(sx, sy):
-    """Tilt and azimuth (degrees) of the axis ``c ∝ (2 sx, 2 sy, 1 − s²)`` given by its
-    stereographic coordinates ``s = tan(t/2) (cos a, sin a)``: smooth through t = 0."""
-    r2 = sx * sx + sy * sy
-    small = r2 < 1e-24
-    r = jnp.sqrt(jnp.where(small, 1.0, r2))
-    tilt = 2 * jnp.arctan(jnp.where(small, 0.0, r))
-    az = jnp.arctan2(jnp.where(small, 0.0, sy), jnp.where(small, 1.0, sx))
-    return jnp.rad2deg(tilt), jnp.rad2deg(az)
-
-
-def _kernel(var, dtype):
-    k = jnp.arange(-_BLUR_TAPS, _BLUR_TAPS + 1, dtype=dtype)
-    w = jnp.exp(-0.5 * k * k / (var + 0.1**2))  # σ → 0: the identity, smoothly
-    return w / w.sum()
-
-
-def _blur(img, var_y, var_x=None):
-    """Separable Gaussian blur of (H, W, 3), variances in cells² along rows (y) and
-    columns (x) (edge-padded)."""
-    var_x = var_y if var_x is None else var_x
-    n = _BLUR_TAPS
-    h, wd = img.shape[:2]
-    w = _kernel(var_y, img.dtype)
-    p = jnp.pad(img, ((n, n), (0, 0), (0, 0)), mode="edge")
-    img = sum(w[i] * p[i:i + h] for i in range(2 * n + 1))
-    w = _kernel(var_x, img.dtype)
-    p = jnp.pad(img, ((0, 0), (n, n), (0, 0)), mode="edge")
-    return sum(w[i] * p[:, i:i + wd] for i in range(2 * n + 1))
-
-
-def _pupil(values, data):
-    """Each cell's direction in units of the NA, ``(u, v)``, through the affine map."""
-    dx = data["x"] - values["centre_x"]
-    dy = values["centre_y"] - data["y"]
-    a = 0.5 * jnp.log(values["aspect"])
-    s = values["shear"]
-    q2 = a * a + s * s  # |a|, |s| < 0.3: the series are exact to 1e-9
-    ch = 1 + q2 / 2 + q2 * q2 / 24 + q2**3 / 720
-    sh = 1 + q2 / 6 + q2 * q2 / 120 + q2**3 / 5040
-    r = values["radius"]
-    # S⁻¹ = exp(−A) = cosh q · I − (sinh q / q) · A
-    u = (ch * dx - sh * (a * dx + s * dy)) / r
-    v = (ch * dy - sh * (s * dx - a * dy)) / r
-    return u, v
-
-
-def _scope(values, data):
-    if data["material"] is None:
-        dn = data["sign"] * values["birefringence_thickness_nm"] / (1e3 * data["nominal_um"])
-        n = values["n_mean"]
-        material = tsjax.UniaxialMaterial(n_o=n - dn / 2, n_e=n + dn / 2)
-        thickness = data["nominal_um"]
-    else:
-        material, thickness = data["material"], values["thickness_um"]
-    tilt, az = _axis_angles(values["axis_sx"], values["axis_sy"])
-    p = values["polarizer_deg"]
-    acc = data["accessory"]
-    if acc is not None:
-        acc = tsjax.RetarderPlate(acc.retardation_550_nm, acc.slow_axis_deg + p,
-                                  acc.dispersion, acc.name)
-    return tsjax.Microscope(
-        tsjax.Plate(material, thickness, tilt, az), mode="conoscopic", na=data["na"],
-        polarizer_deg=p, analyzer_deg=p + 90.0, n_in=data["n_in"], n_out=data["n_out"],
-        accessory=acc, mounting=data["mounting"],
-    )
-
-
-def _model(values, data):
-    g = data["shape"]
-    u, v = _pupil(values, data)
-    rho2 = u * u + v * v
-    rho = jnp.sqrt(rho2 + 1e-12)
-    shrink = jnp.minimum(1.0, 0.999 / rho)  # directions past the rim: the rim's
-    na = data["na"]
-    kx, ky = na * u * shrink, na * v * shrink
-    t = tsjax.wave_transmittance(_scope(values, data), data["lam"][None, :], kx[:, None],
-                                 ky[:, None])
-    cell = data["cell"]  # (cell_y, cell_x) in pixels
-    edge = _EDGE_CELLS * jnp.sqrt(cell[0] * cell[1]) / values["radius"]
-    aperture = jax.nn.sigmoid((1.0 - rho) / edge)
-    rgb = ((t @ data["rgb_weights"]) * aperture[:, None]).reshape(g, g, 3)
-    # the optics' blur in linear light; the cells' own area (variance 1/12 a cell);
-    # image software's blur and resampling in encoded (sRGB) space
-    b = values["blur_px"]
-    rgb = _blur(rgb, b * b / cell[0] ** 2 + 1 / 12, b * b / cell[1] ** 2 + 1 / 12)
-    if "blur_encoded_px" in values:
-        be = values["blur_encoded_px"]
-        clipped = 0.5 * (rgb + jnp.sqrt(rgb * rgb + 1e-6))
-        rgb = tsjax.srgb_decode(_blur(tsjax.srgb_encode(clipped), be * be / cell[0] ** 2,
-                                      be * be / cell[1] ** 2))
-    rgb = rgb.reshape(-1, 3)
-    if data["axis_prior"]:
-        # no rim in view: the camera's fall-off is about the frame's centre, so that it
-        # cannot move the axis (which only the rings' shapes and the prior place)
-        fx = (data["x"] - data["frame_centre"][0]) / values["radius"]
-        fy = (data["y"] - data["frame_centre"][1]) / values["radius"]
-        rho2 = fx * fx + fy * fy
-    modulators = (rho2 * aperture)[:, None] if data["vignetting"] else None
-    prior = []
-    if data["material"] is None:  # a weak prior keeps an undetermined mean index sane
-        prior.append(((values["n_mean"] - 1.6) / 0.3)[None])
-    if data["axis_prior"]:  # no rim in view: the axis near the frame's centre
-        prior.append(((values["centre_x"] - data["frame_centre"][0]) / data["centre_sd"][0]
-                      )[None])
-        prior.append(((values["centre_y"] - data["frame_centre"][1]) / data["centre_sd"][1]
-                      )[None])
-    if data["scale_prior"]:  # and, the thickness unknown, the scale near the frame's
-        prior.append((jnp.log(values["radius"] / data["radius_guess"])
-                      / math.log(_SCALE_PRIOR))[None])
-    prior = jnp.concatenate(prior) * _PRIOR_SCALE if prior else None
-    return Prediction(rgb, modulators, prior)
-
-
-def _derive(values, data):
-    tilt, az = _axis_angles(values["axis_sx"], values["axis_sy"])
-    flip = tilt > 90.0  # c and −c are one axis: report the upper hemisphere
-    tilt = jnp.where(flip, 180.0 - tilt, tilt)
-    az = jnp.mod(jnp.where(flip, az + 180.0, az), 360.0)
-    p = jnp.mod(values["polarizer_deg"] + data["p_period"] / 2, data["p_period"]) \
-        - data["p_period"] / 2
-    out = dict(tilt_deg=tilt, azimuth_deg=az, polarizer_deg=p,
-               centre_x=values["centre_x"], centre_y=values["centre_y"],
-               radius_px=values["radius"], blur_px=values["blur_px"],
-               aspect=values["aspect"], shear=values["shear"])
-    if "blur_encoded_px" in values:
-        out["blur_encoded_px"] = values["blur_encoded_px"]
-    lam = jnp.asarray(_REFERENCE_NM)
-    if data["material"] is None:
-        g = values["birefringence_thickness_nm"]
-        dn = g / (1e3 * data["nominal_um"])
-        n = values["n_mean"]
-        n_o, n_e = n - data["sign"] * dn / 2, n + data["sign"] * dn / 2
-        out["birefringence_thickness_nm"] = g
-        out["n_mean"] = n
-        d = data["nominal_um"]
-        if data["thickness_known"]:
-            out["birefringence"] = dn
-            out["thickness_um"] = jnp.asarray(d)
-    else:
-        m = data["material"]
-        n_o, n_e = m.n_o(lam), m.n_e(lam)
-        d = values["thickness_um"]
-        out["thickness_um"] = d
-        out["birefringence"] = jnp.abs(n_e - n_o)
-        out["birefringence_thickness_nm"] = 1e3 * d * jnp.abs(n_e - n_o)
-    t = jnp.deg2rad(tilt)
-    n_t = n_o * n_e / jnp.sqrt((n_e * jnp.cos(t)) ** 2 + (n_o * jnp.sin(t)) ** 2)
-    out["retardation_nm"] = 1e3 * d * jnp.abs(n_t - n_o)
-    for k in ("gamma", "tone"):
-        if k in values:
-            out[k] = values[k]
-    return out
-
 
 def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarizer_deg=None,
                    accessory=None, mask=None, solver=None, colour="gains", gamma=False,
@@ -264,7 +100,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             colour matrix, a power-law and an S-shaped tone curve, kept if it explains the
             image better, said in ``notes``), ``"simple"`` or ``"rich"``.
         grid: the working grid's cells a side for the last steps (one of
-            `fitting._working.GRIDS`); default by the ring density (≥ 3 cells a fringe).
+            `fitting.conoscopic._working.GRIDS`); default by the ring density (≥ 3 cells a fringe).
         **known: values to hold fixed instead of fitting: ``centre_x``, ``centre_y``,
             ``radius_px`` (pixels), ``blur_px``, ``blur_encoded_px``, ``aspect``,
             ``shear``, ``tilt_deg`` with ``azimuth_deg``, ``n_mean``; also ``n_in``,
@@ -282,7 +118,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         χ² against the image's own noise, a verdict) and ``geometry`` (the rim in view,
         the working grid). ``success`` is False, with the reason in ``message``, where the
         solver failed or the answer is not believable. Standard errors are the sandwich
-        of `fitting._quality` (correlated residuals), never below the delta method's.
+        of `fitting.core._quality` (correlated residuals), never below the delta method's.
     """
     img = as_target(image)
     h0, w0 = img.shape[:2]
@@ -691,26 +527,6 @@ def _inside(kind, value):
     return value
 
 
-def _orders(p, na, n, xs, ys):
-    """The interference order ``m = d·|Δn| sin²ψ / (cos θ λ̄)`` that the solution ``p``
-    (derived values) puts at the pixels ``(xs, ys)`` (ψ the wave normal's angle to the
-    axis, θ its angle to the normal, inside a crystal of index n; λ̄ = 550 nm; the
-    paraxial-in-Δn estimate), and the pupil radius ρ there."""
-    a = 0.5 * math.log(p["aspect"])
-    sinv = _expm_sym(-a, -p["shear"])
-    dx, dy = xs - p["centre_x"], p["centre_y"] - ys
-    u = (sinv[0, 0] * dx + sinv[0, 1] * dy) / p["radius_px"]
-    v = (sinv[1, 0] * dx + sinv[1, 1] * dy) / p["radius_px"]
-    kx, ky = na * u, na * v
-    k2 = np.minimum(kx * kx + ky * ky, 0.98 * n * n)
-    cos_t = np.sqrt(1 - k2 / (n * n))
-    t, az = math.radians(p["tilt_deg"]), math.radians(p["azimuth_deg"])
-    c = (math.sin(t) * math.cos(az), math.sin(t) * math.sin(az), math.cos(t))
-    cos_psi = (kx * c[0] + ky * c[1]) / n + cos_t * c[2]
-    m = p["birefringence_thickness_nm"] * (1 - cos_psi**2) / cos_t / 550.0
-    return m, np.hypot(u, v)
-
-
 def _fringe_period_px(p, na, n, shape, samples=96):
     """The finest fringe period (pixels) that the solution ``p`` puts in the frame, among
     the orders white light still shows (≤ `_VISIBLE_ORDERS`) inside the aperture: the
@@ -733,12 +549,6 @@ def _resolved_orders(bins):
     step = 400.0 / bins
     return 380.0 / (2.5 * step)
 
-
-def _expm_sym(a, s):
-    """exp([[a, s], [s, −a]])."""
-    q = math.hypot(a, s)
-    sh = math.sinh(q) / q if q > 0 else 1.0
-    return np.array([[math.cosh(q) + sh * a, sh * s], [sh * s, math.cosh(q) - sh * a]])
 
 
 def _distinct(a, b):

@@ -1,6 +1,6 @@
 """One setting per image of a stack, from one value for all or a value each.
 
-Apart from `fitting._common` because it imports nothing (JAX included): the ``tsjax``
+Apart from `fitting.core._common` because it imports nothing (JAX included): the ``tsjax``
 command checks its flags with it before the fits load.
 """
 

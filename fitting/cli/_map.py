@@ -25,7 +25,7 @@ from tsjax.internal import (
     writable_path,
 )
 
-from ._cli_fit import FIT_ACCESSORIES, _accessory, _load_image, _load_mask, _per_image
+from ._fit import FIT_ACCESSORIES, _accessory, _load_image, _load_mask, _per_image
 
 MAP_EPILOG = """\
 examples:

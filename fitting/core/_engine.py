@@ -3,7 +3,7 @@ Levenberg–Marquardt refinement, uncertainties.
 
 A case (conoscopic, orthoscopic, …) supplies
 
-- a parameter spec (`fitting._params`), free and fixed values in fit units;
+- a parameter spec (`fitting.core._params`), free and fixed values in fit units;
 - ``model(values, data) -> Prediction``: the rendered target in linear RGB, (M, 3) for
   M target samples (pixels, or one mean colour per image), from the deterministic
   quadrature physics of tsjax — plus optional multiplicative modulators (vignetting)
@@ -311,7 +311,7 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
 
     Standard errors: the delta method ``s² (JᵀJ)⁻¹`` (``s² = cost / dof``); where the
     target is an image (``image_shape`` = (H, W), its samples row-major), the larger of
-    that and the spatial HAC sandwich (`fitting._quality.sandwich_covariance`, a Bartlett
+    that and the spatial HAC sandwich (`fitting.core._quality.sandwich_covariance`, a Bartlett
     kernel 4 × the residual's correlation length wide), which allows for residuals that
     neighbouring pixels share (blur, resampling, JPEG, model error). ``prior_variance``:
     the variance of a prior row's pseudo-observation.

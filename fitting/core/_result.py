@@ -54,7 +54,7 @@ class FitResult:
         high_order: True where the retardation is past what the colours pin down: then
             ``retardation_nm`` is a lower bound.
         notes: what the fit could not tell (ambiguities), in words.
-        quality: how well the fit explains its target (`fitting._quality.Quality`: R²,
+        quality: how well the fit explains its target (`fitting.core._quality.Quality`: R²,
             χ² against the image's own noise, the residual's correlation length, the
             effective number of independent pixels, a verdict ``"good"``/``"fair"``/
             ``"poor"`` and its reasons), where measured.

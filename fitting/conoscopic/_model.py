@@ -1,0 +1,211 @@
+"""The forward model of a conoscopic figure: the photograph's geometry (pupil, stretch,
+blur), the scope that tsjax renders at every working cell, the camera-ready colours, the
+reported values, and the orders a solution puts at given pixels.
+
+The photograph's geometry: a pixel offset ``(x − cx, cy − y)`` from the microscope's axis
+(the pupil's centre) maps to the direction ``K = NA · S⁻¹ · offset / radius``, with
+``S = exp([[a, s], [s, −a]])`` a symmetric, unit-determinant stretch (pixel aspect
+``e^{2a}``, shear ``s``): a resized or anamorphic photograph's circles are ellipses. (A
+rotation of the camera is the polariser's and the azimuth's, which are fitted in the
+image's frame.)
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import tsjax
+
+from ..core._engine import Prediction
+
+_REFERENCE_NM = 550.0  # where retardation and birefringence are reported
+_EDGE_CELLS = 0.35     # softness of the aperture edge, working cells
+_BLUR_TAPS = 4         # half-width of the blur kernel, working cells
+_SCALE_PRIOR = 1.5     # no rim in view, thickness unknown: the rim ~1.2 × the
+#                       half-diagonal, ×/÷ 1.5
+_PRIOR_SCALE = 0.1     # a prior's standard score in residual units (one pixel off by 0.1)
+
+
+
+def _axis_angles(sx, sy):
+    """Tilt and azimuth (degrees) of the axis ``c ∝ (2 sx, 2 sy, 1 − s²)`` given by its
+    stereographic coordinates ``s = tan(t/2) (cos a, sin a)``: smooth through t = 0."""
+    r2 = sx * sx + sy * sy
+    small = r2 < 1e-24
+    r = jnp.sqrt(jnp.where(small, 1.0, r2))
+    tilt = 2 * jnp.arctan(jnp.where(small, 0.0, r))
+    az = jnp.arctan2(jnp.where(small, 0.0, sy), jnp.where(small, 1.0, sx))
+    return jnp.rad2deg(tilt), jnp.rad2deg(az)
+
+
+def _kernel(var, dtype):
+    k = jnp.arange(-_BLUR_TAPS, _BLUR_TAPS + 1, dtype=dtype)
+    w = jnp.exp(-0.5 * k * k / (var + 0.1**2))  # σ → 0: the identity, smoothly
+    return w / w.sum()
+
+
+def _blur(img, var_y, var_x=None):
+    """Separable Gaussian blur of (H, W, 3), variances in cells² along rows (y) and
+    columns (x) (edge-padded)."""
+    var_x = var_y if var_x is None else var_x
+    n = _BLUR_TAPS
+    h, wd = img.shape[:2]
+    w = _kernel(var_y, img.dtype)
+    p = jnp.pad(img, ((n, n), (0, 0), (0, 0)), mode="edge")
+    img = sum(w[i] * p[i:i + h] for i in range(2 * n + 1))
+    w = _kernel(var_x, img.dtype)
+    p = jnp.pad(img, ((0, 0), (n, n), (0, 0)), mode="edge")
+    return sum(w[i] * p[:, i:i + wd] for i in range(2 * n + 1))
+
+
+def _pupil(values, data):
+    """Each cell's direction in units of the NA, ``(u, v)``, through the affine map."""
+    dx = data["x"] - values["centre_x"]
+    dy = values["centre_y"] - data["y"]
+    a = 0.5 * jnp.log(values["aspect"])
+    s = values["shear"]
+    q2 = a * a + s * s  # |a|, |s| < 0.3: the series are exact to 1e-9
+    ch = 1 + q2 / 2 + q2 * q2 / 24 + q2**3 / 720
+    sh = 1 + q2 / 6 + q2 * q2 / 120 + q2**3 / 5040
+    r = values["radius"]
+    # S⁻¹ = exp(−A) = cosh q · I − (sinh q / q) · A
+    u = (ch * dx - sh * (a * dx + s * dy)) / r
+    v = (ch * dy - sh * (s * dx - a * dy)) / r
+    return u, v
+
+
+def _scope(values, data):
+    if data["material"] is None:
+        dn = data["sign"] * values["birefringence_thickness_nm"] / (1e3 * data["nominal_um"])
+        n = values["n_mean"]
+        material = tsjax.UniaxialMaterial(n_o=n - dn / 2, n_e=n + dn / 2)
+        thickness = data["nominal_um"]
+    else:
+        material, thickness = data["material"], values["thickness_um"]
+    tilt, az = _axis_angles(values["axis_sx"], values["axis_sy"])
+    p = values["polarizer_deg"]
+    acc = data["accessory"]
+    if acc is not None:
+        acc = tsjax.RetarderPlate(acc.retardation_550_nm, acc.slow_axis_deg + p,
+                                  acc.dispersion, acc.name)
+    return tsjax.Microscope(
+        tsjax.Plate(material, thickness, tilt, az), mode="conoscopic", na=data["na"],
+        polarizer_deg=p, analyzer_deg=p + 90.0, n_in=data["n_in"], n_out=data["n_out"],
+        accessory=acc, mounting=data["mounting"],
+    )
+
+
+def _model(values, data):
+    g = data["shape"]
+    u, v = _pupil(values, data)
+    rho2 = u * u + v * v
+    rho = jnp.sqrt(rho2 + 1e-12)
+    shrink = jnp.minimum(1.0, 0.999 / rho)  # directions past the rim: the rim's
+    na = data["na"]
+    kx, ky = na * u * shrink, na * v * shrink
+    t = tsjax.wave_transmittance(_scope(values, data), data["lam"][None, :], kx[:, None],
+                                 ky[:, None])
+    cell = data["cell"]  # (cell_y, cell_x) in pixels
+    edge = _EDGE_CELLS * jnp.sqrt(cell[0] * cell[1]) / values["radius"]
+    aperture = jax.nn.sigmoid((1.0 - rho) / edge)
+    rgb = ((t @ data["rgb_weights"]) * aperture[:, None]).reshape(g, g, 3)
+    # the optics' blur in linear light; the cells' own area (variance 1/12 a cell);
+    # image software's blur and resampling in encoded (sRGB) space
+    b = values["blur_px"]
+    rgb = _blur(rgb, b * b / cell[0] ** 2 + 1 / 12, b * b / cell[1] ** 2 + 1 / 12)
+    if "blur_encoded_px" in values:
+        be = values["blur_encoded_px"]
+        clipped = 0.5 * (rgb + jnp.sqrt(rgb * rgb + 1e-6))
+        rgb = tsjax.srgb_decode(_blur(tsjax.srgb_encode(clipped), be * be / cell[0] ** 2,
+                                      be * be / cell[1] ** 2))
+    rgb = rgb.reshape(-1, 3)
+    if data["axis_prior"]:
+        # no rim in view: the camera's fall-off is about the frame's centre, so that it
+        # cannot move the axis (which only the rings' shapes and the prior place)
+        fx = (data["x"] - data["frame_centre"][0]) / values["radius"]
+        fy = (data["y"] - data["frame_centre"][1]) / values["radius"]
+        rho2 = fx * fx + fy * fy
+    modulators = (rho2 * aperture)[:, None] if data["vignetting"] else None
+    prior = []
+    if data["material"] is None:  # a weak prior keeps an undetermined mean index sane
+        prior.append(((values["n_mean"] - 1.6) / 0.3)[None])
+    if data["axis_prior"]:  # no rim in view: the axis near the frame's centre
+        prior.append(((values["centre_x"] - data["frame_centre"][0]) / data["centre_sd"][0]
+                      )[None])
+        prior.append(((values["centre_y"] - data["frame_centre"][1]) / data["centre_sd"][1]
+                      )[None])
+    if data["scale_prior"]:  # and, the thickness unknown, the scale near the frame's
+        prior.append((jnp.log(values["radius"] / data["radius_guess"])
+                      / math.log(_SCALE_PRIOR))[None])
+    prior = jnp.concatenate(prior) * _PRIOR_SCALE if prior else None
+    return Prediction(rgb, modulators, prior)
+
+
+def _derive(values, data):
+    tilt, az = _axis_angles(values["axis_sx"], values["axis_sy"])
+    flip = tilt > 90.0  # c and −c are one axis: report the upper hemisphere
+    tilt = jnp.where(flip, 180.0 - tilt, tilt)
+    az = jnp.mod(jnp.where(flip, az + 180.0, az), 360.0)
+    p = jnp.mod(values["polarizer_deg"] + data["p_period"] / 2, data["p_period"]) \
+        - data["p_period"] / 2
+    out = dict(tilt_deg=tilt, azimuth_deg=az, polarizer_deg=p,
+               centre_x=values["centre_x"], centre_y=values["centre_y"],
+               radius_px=values["radius"], blur_px=values["blur_px"],
+               aspect=values["aspect"], shear=values["shear"])
+    if "blur_encoded_px" in values:
+        out["blur_encoded_px"] = values["blur_encoded_px"]
+    lam = jnp.asarray(_REFERENCE_NM)
+    if data["material"] is None:
+        g = values["birefringence_thickness_nm"]
+        dn = g / (1e3 * data["nominal_um"])
+        n = values["n_mean"]
+        n_o, n_e = n - data["sign"] * dn / 2, n + data["sign"] * dn / 2
+        out["birefringence_thickness_nm"] = g
+        out["n_mean"] = n
+        d = data["nominal_um"]
+        if data["thickness_known"]:
+            out["birefringence"] = dn
+            out["thickness_um"] = jnp.asarray(d)
+    else:
+        m = data["material"]
+        n_o, n_e = m.n_o(lam), m.n_e(lam)
+        d = values["thickness_um"]
+        out["thickness_um"] = d
+        out["birefringence"] = jnp.abs(n_e - n_o)
+        out["birefringence_thickness_nm"] = 1e3 * d * jnp.abs(n_e - n_o)
+    t = jnp.deg2rad(tilt)
+    n_t = n_o * n_e / jnp.sqrt((n_e * jnp.cos(t)) ** 2 + (n_o * jnp.sin(t)) ** 2)
+    out["retardation_nm"] = 1e3 * d * jnp.abs(n_t - n_o)
+    for k in ("gamma", "tone"):
+        if k in values:
+            out[k] = values[k]
+    return out
+
+def _orders(p, na, n, xs, ys):
+    """The interference order ``m = d·|Δn| sin²ψ / (cos θ λ̄)`` that the solution ``p``
+    (derived values) puts at the pixels ``(xs, ys)`` (ψ the wave normal's angle to the
+    axis, θ its angle to the normal, inside a crystal of index n; λ̄ = 550 nm; the
+    paraxial-in-Δn estimate), and the pupil radius ρ there."""
+    a = 0.5 * math.log(p["aspect"])
+    sinv = _expm_sym(-a, -p["shear"])
+    dx, dy = xs - p["centre_x"], p["centre_y"] - ys
+    u = (sinv[0, 0] * dx + sinv[0, 1] * dy) / p["radius_px"]
+    v = (sinv[1, 0] * dx + sinv[1, 1] * dy) / p["radius_px"]
+    kx, ky = na * u, na * v
+    k2 = np.minimum(kx * kx + ky * ky, 0.98 * n * n)
+    cos_t = np.sqrt(1 - k2 / (n * n))
+    t, az = math.radians(p["tilt_deg"]), math.radians(p["azimuth_deg"])
+    c = (math.sin(t) * math.cos(az), math.sin(t) * math.sin(az), math.cos(t))
+    cos_psi = (kx * c[0] + ky * c[1]) / n + cos_t * c[2]
+    m = p["birefringence_thickness_nm"] * (1 - cos_psi**2) / cos_t / 550.0
+    return m, np.hypot(u, v)
+
+def _expm_sym(a, s):
+    """exp([[a, s], [s, −a]])."""
+    q = math.hypot(a, s)
+    sh = math.sinh(q) / q if q > 0 else 1.0
+    return np.array([[math.cosh(q) + sh * a, sh * s], [sh * s, math.cosh(q) - sh * a]])

@@ -1,0 +1,303 @@
+"""The likelihoods behind `identify`: each mineral of `tsjax.data.MINERALS` on fixed grids
+of composition and orientation, and the log-likelihood of each kind of evidence against
+it, plus the support test behind `Identification.no_good_match`.
+
+
+The likelihood of mineral m (all in numpy, on fixed grids; `identify` states it in full):
+
+- An apparent retardation Γ ± σ at normal incidence of a grain in random orientation:
+  ``∫ N(Γ; d·δ_m(t), σ) sin t dt`` over t ∈ [0°, 90°], with δ(t) = |n_e(t) − n_o| and
+  1/n_e(t)² = cos²t/n_o² + sin²t/n_e² (the c-axis uniform on the sphere), averaged over a
+  uniform distribution of the birefringence across the mineral's composition range (n_o
+  moving linearly across its own range with it), and over the thickness d ~ N(d₀, σ_d).
+- A lower bound Γ > Γ₀ (high-order white): ``P(d·δ_m(t) + ε > Γ₀)``, the same average.
+- A true birefringence, a birefringence·thickness product, a mean index: a Gaussian of the
+  measurement against a uniform distribution over the mineral's range.
+- A measured optic sign: 1 where it agrees (or the mineral's sign varies), 0.02 where it
+  does not (a sign read wrongly one time in fifty), 0.02 for isotropic minerals.
+
+Grains multiply their likelihoods (a sum of logs), each marginalised on its own; the prior
+is uniform over the candidates.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import log_ndtr, logsumexp
+
+from tsjax.data import MINERALS
+
+from ._evidence import Evidence
+
+SIGMA_FLOOR_NM = 1.0
+"""Every retardation-like measurement (nm) gets at least this much noise, added in
+quadrature: exact evidence (σ = 0) stays finite and smooth."""
+BIREFRINGENCE_FLOOR = 1e-4
+"""The same floor for a measured birefringence."""
+DATA_TOLERANCE = 5e-4
+"""Each mineral's birefringence range is widened by this on both sides (half the last
+digit of a three-decimal handbook value), and a mean index is compared with a tolerance
+of twice it."""
+SIGN_FLOOR = 0.02
+"""The likelihood of a measured sign that contradicts the mineral's."""
+
+_S = 12  # composition nodes (uniform across the birefringence range)
+_Q = 32  # equal-probability orientation segments (cos t uniform)
+
+# ------------------------------------------------------------------------------------------
+# The minerals on grids
+
+
+def _apparent(n_o, n_e, cos_t):
+    """|n_e(t) − n_o| for a wave normal at angle t from the optic axis (cos t given)."""
+    c2 = cos_t * cos_t
+    n_t = n_o * n_e / np.sqrt(n_e * n_e * c2 + n_o * n_o * (1.0 - c2))
+    return np.abs(n_t - n_o)
+
+
+@dataclass(frozen=True)
+class _Row:
+    """One mineral on the grids (all birefringences dimensionless)."""
+
+    isotropic: bool
+    sign: int  # +1, -1, 0 (isotropic)
+    varies: bool
+    delta_lo: float  # widened birefringence range
+    delta_hi: float
+    delta_edges: np.ndarray  # (S+1,) composition edges
+    n_o_edges: np.ndarray  # (S+1,)
+    app: np.ndarray  # (S, Q+1) apparent birefringence at orientation quantiles, ascending
+    n_mean_lo: float
+    n_mean_hi: float
+
+
+def _row(entry) -> _Row:
+    iso = entry.optic_class == "isotropic"
+    sign = 0 if iso else (1 if entry.sign == "+" else -1)
+    lo, hi = entry.birefringence_bounds()
+    lo, hi = (0.0, 0.0) if iso else (max(lo - DATA_TOLERANCE, 0.0), hi + DATA_TOLERANCE)
+    r = entry.index_ranges()
+    (no_lo, no_hi), (ne_lo, ne_hi) = r["n_o"], r["n_e"]
+    s = np.linspace(0.0, 1.0, _S + 1)
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    d_mid = lo + s_mid * (hi - lo)
+    no_mid = no_lo + s_mid * (no_hi - no_lo)
+    ne_mid = no_mid + (sign or 1) * d_mid
+    cos_t = 1.0 - np.arange(_Q + 1) / _Q  # equal-probability steps from the axis outwards
+    app = _apparent(no_mid[:, None], ne_mid[:, None], cos_t[None, :])
+    return _Row(iso, sign, bool(entry.sign_varies), lo, hi, lo + s * (hi - lo),
+                no_lo + s * (no_hi - no_lo), app, 0.5 * (no_lo + ne_lo), 0.5 * (no_hi + ne_hi))
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_row(name, entry_id):
+    return _row(MINERALS[name])
+
+
+@dataclass(frozen=True)
+class _Table:
+    names: tuple
+    rows: tuple
+    isotropic: np.ndarray
+    sign: np.ndarray
+    varies: np.ndarray
+    delta_lo: np.ndarray
+    delta_hi: np.ndarray
+    delta_edges: np.ndarray  # (M, S+1)
+    seg_lo: np.ndarray  # (M, K) apparent birefringence segments, K = S·Q
+    seg_hi: np.ndarray
+    app_max: np.ndarray  # (M,)
+    n_mean_lo: np.ndarray
+    n_mean_hi: np.ndarray
+
+
+@functools.lru_cache(maxsize=64)
+def _table(key) -> _Table:
+    names = tuple(n for n, _ in key)
+    rows = tuple(_cached_row(n, i) for n, i in key)
+    app = np.stack([r.app for r in rows])  # (M, S, Q+1)
+    m = len(rows)
+    return _Table(
+        names, rows,
+        np.array([r.isotropic for r in rows]), np.array([r.sign for r in rows]),
+        np.array([r.varies for r in rows]), np.array([r.delta_lo for r in rows]),
+        np.array([r.delta_hi for r in rows]), np.stack([r.delta_edges for r in rows]),
+        app[:, :, :-1].reshape(m, -1), app[:, :, 1:].reshape(m, -1), app.max(axis=(1, 2)),
+        np.array([r.n_mean_lo for r in rows]), np.array([r.n_mean_hi for r in rows]),
+    )
+
+
+# ------------------------------------------------------------------------------------------
+# Kernels: log of a Gaussian measurement against a piecewise-uniform model
+
+
+_LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
+
+
+def _log_box_gauss(x, lo, hi, sigma):
+    """``log[(1/(hi − lo)) ∫_lo^hi N(x; y, σ) dy]`` elementwise (``log N(x; lo, σ)`` where
+    ``hi == lo``), stable far in the tails."""
+    a, b = (lo - x) / sigma, (hi - x) / sigma
+    flip = a > 0  # both ends above x: use the mirrored, lower tail
+    p, q = np.where(flip, -b, a), np.where(flip, -a, b)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        lq = log_ndtr(q)
+        wide = lq + np.log(-np.expm1(log_ndtr(p) - lq)) - np.log(hi - lo)
+    mid = 0.5 * (a + b)
+    narrow = -0.5 * mid * mid - _LOG_SQRT_2PI - np.log(sigma)
+    return np.where(b - a > 1e-6, wide, narrow)
+
+
+def _log_box_tail(x0, lo, hi, sigma):
+    """``log`` of the mean over y uniform in [lo, hi] of ``P(y + ε > x0)``, ε ~ N(0, σ)
+    (Simpson's rule, in logs)."""
+    a, b = (lo - x0) / sigma, (hi - x0) / sigma
+    terms = np.stack([log_ndtr(a), log_ndtr(0.5 * (a + b)), log_ndtr(b)])
+    w = np.log(np.array([1.0, 4.0, 1.0]) / 6.0).reshape((3,) + (1,) * a.ndim)
+    return logsumexp(terms + w, axis=0)
+
+
+def _mean_log(logs, axis=-1):
+    return logsumexp(logs, axis=axis) - math.log(logs.shape[axis])
+
+
+# ------------------------------------------------------------------------------------------
+# The likelihoods
+
+
+@dataclass(frozen=True)
+class _Item:
+    ev: Evidence
+    d: float  # thickness, µm
+    sd: float  # its standard error, µm
+
+
+def _sigma(*parts):
+    return np.sqrt(sum(np.square(p) for p in parts))
+
+
+def _retardation_logl(items, tab):
+    """(N, M) log-likelihoods of apparent retardations over random orientations."""
+    x = np.array([it.ev.retardation_nm for it in items])[:, None, None]
+    s = np.array([it.ev.retardation_sigma_nm or 0.0 for it in items])[:, None, None]
+    d = np.array([it.d for it in items])[:, None, None] * 1e3
+    sd = np.array([it.sd for it in items])[:, None, None] * 1e3
+    lo, hi = d * tab.seg_lo[None], d * tab.seg_hi[None]
+    sig = _sigma(s, SIGMA_FLOOR_NM, sd * 0.5 * (tab.seg_lo + tab.seg_hi)[None])
+    return _mean_log(_log_box_gauss(x, lo, hi, sig))
+
+
+def _bound_logl(items, tab):
+    """(N, M) log-probabilities that the retardation exceeds each lower bound."""
+    x = np.array([it.ev.lower_bound_nm for it in items])[:, None, None]
+    s = np.array([it.ev.retardation_sigma_nm or 0.0 for it in items])[:, None, None]
+    d = np.array([it.d for it in items])[:, None, None] * 1e3
+    sd = np.array([it.sd for it in items])[:, None, None] * 1e3
+    lo, hi = d * tab.seg_lo[None], d * tab.seg_hi[None]
+    sig = _sigma(s, SIGMA_FLOOR_NM, sd * 0.5 * (tab.seg_lo + tab.seg_hi)[None])
+    return _mean_log(_log_box_tail(x, lo, hi, sig))
+
+
+def _tilted(it, tab):
+    """(S+1) apparent birefringences at the item's tilt per composition edge, for each
+    mineral, and their derivative in the tilt (per radian): (M, S+1) each."""
+    t = math.radians(min(it.ev.tilt_deg, 180.0 - it.ev.tilt_deg))
+    h = 1e-4
+    out, der = [], []
+    for r in tab.rows:
+        ne = r.n_o_edges + (r.sign or 1) * r.delta_edges
+        y = _apparent(r.n_o_edges, ne, math.cos(t))
+        y1 = _apparent(r.n_o_edges, ne, math.cos(min(t + h, math.pi / 2)))
+        y0 = _apparent(r.n_o_edges, ne, math.cos(max(t - h, 0.0)))
+        out.append(y)
+        der.append((y1 - y0) / (min(t + h, math.pi / 2) - max(t - h, 0.0)))
+    return np.stack(out), np.stack(der)
+
+
+def _tilt_logl(it, tab):
+    """(M,) log-likelihood of a retardation measured at a known tilt."""
+    y, dy = _tilted(it, tab)
+    lo, hi = np.minimum(y[:, :-1], y[:, 1:]), np.maximum(y[:, :-1], y[:, 1:])
+    ym, dym = 0.5 * (lo + hi), 0.5 * np.abs(dy[:, :-1] + dy[:, 1:])
+    d, sd = it.d * 1e3, it.sd * 1e3
+    sig = _sigma(it.ev.retardation_sigma_nm or 0.0, SIGMA_FLOOR_NM, sd * ym,
+                 d * dym * math.radians(it.ev.tilt_sigma_deg or 0.0))
+    return _mean_log(_log_box_gauss(it.ev.retardation_nm, d * lo, d * hi, sig))
+
+
+def _birefringence_logl(ev, tab):
+    sig = _sigma(ev.birefringence_sigma or 0.0, BIREFRINGENCE_FLOOR)
+    return _log_box_gauss(ev.birefringence, tab.delta_lo, tab.delta_hi, sig)
+
+
+def _product_logl(it, tab):
+    e = tab.delta_edges
+    lo, hi = e[:, :-1], e[:, 1:]
+    d, sd = it.d * 1e3, it.sd * 1e3
+    sig = _sigma(it.ev.birefringence_thickness_sigma_nm or 0.0, SIGMA_FLOOR_NM,
+                 sd * 0.5 * (lo + hi))
+    return _mean_log(_log_box_gauss(it.ev.birefringence_thickness_nm, d * lo, d * hi, sig))
+
+
+def _n_mean_logl(ev, tab):
+    sig = _sigma(ev.n_mean_sigma or 0.0, 2 * DATA_TOLERANCE)
+    return _log_box_gauss(ev.n_mean, tab.n_mean_lo, tab.n_mean_hi, sig)
+
+
+def _sign_logl(sign, tab):
+    agree = (tab.sign == (1 if sign == "+" else -1)) | (tab.varies & ~tab.isotropic)
+    return np.where(agree, 0.0, math.log(SIGN_FLOOR))
+
+
+# ------------------------------------------------------------------------------------------
+# The support test behind `no_good_match`
+
+
+def _distance(x, lo, hi):
+    return max(lo - x, 0.0, x - hi)
+
+
+def _support_chi2(items, signs, tab, b):
+    """Σ z² over the evidence for mineral index ``b`` (z: the distance from each
+    measurement to the nearest value the mineral can give, in standard errors), the
+    number of terms, and whether a measured sign contradicts it."""
+    r = tab.rows[b]
+    z2, k = 0.0, 0
+    for it in items:
+        ev, d, sd = it.ev, it.d * 1e3, it.sd * 1e3
+        if ev.retardation_nm is not None or ev.lower_bound_nm is not None:
+            if ev.retardation_nm is not None and ev.tilt_deg is not None:
+                y, dy = _tilted(it, tab)
+                lo, hi = d * y[b].min(), d * y[b].max()
+                ym, dym = y[b].max(), np.abs(dy[b]).max()
+                extra = d * dym * math.radians(ev.tilt_sigma_deg or 0.0)
+            else:
+                lo, hi, ym, extra = 0.0, d * tab.app_max[b], tab.app_max[b], 0.0
+            x = ev.retardation_nm if ev.retardation_nm is not None else ev.lower_bound_nm
+            dist = _distance(x, lo, hi) if ev.retardation_nm is not None else max(x - hi, 0)
+            sig = float(_sigma(ev.retardation_sigma_nm or 0.0, SIGMA_FLOOR_NM, sd * ym, extra))
+            z2, k = z2 + (dist / sig) ** 2, k + 1
+        if ev.birefringence is not None:
+            sig = float(_sigma(ev.birefringence_sigma or 0.0, BIREFRINGENCE_FLOOR))
+            z2 += (_distance(ev.birefringence, r.delta_lo, r.delta_hi) / sig) ** 2
+            k += 1
+        if ev.birefringence_thickness_nm is not None:
+            x = ev.birefringence_thickness_nm
+            near = min(max(x / max(d, 1e-300), r.delta_lo), r.delta_hi)
+            sig = float(_sigma(ev.birefringence_thickness_sigma_nm or 0.0, SIGMA_FLOOR_NM,
+                               sd * near))
+            z2 += (_distance(x, d * r.delta_lo, d * r.delta_hi) / sig) ** 2
+            k += 1
+        if ev.n_mean is not None:
+            sig = float(_sigma(ev.n_mean_sigma or 0.0, 2 * DATA_TOLERANCE))
+            z2 += (_distance(ev.n_mean, r.n_mean_lo, r.n_mean_hi) / sig) ** 2
+            k += 1
+    contradicted = any(
+        s is not None and (r.isotropic or (not r.varies and r.sign != (1 if s == "+" else -1)))
+        for s in signs
+    )
+    return z2, k, contradicted
