@@ -24,7 +24,7 @@ loaded on first use (PEP 562): ``import fitting`` alone imports no JAX.
   the stereonet convention (`trend_plunge`, `c_axis_from_trend_plunge`).
 """
 
-import importlib
+from tsjax.internal import lazy_names as _lazy_names
 
 # each public name and the module that defines it
 _SUBMODULES = {
@@ -65,15 +65,4 @@ __all__ = [
     "c_axis_from_trend_plunge",
 ]
 
-
-def __getattr__(name):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value  # found directly next time
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = _lazy_names(__name__, _LAZY)

@@ -134,12 +134,37 @@ def test_fitting_imports_only_public_tsjax_names():
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for module, name in _imports(tree):
             if module.split(".")[0] == "tsjax" and _private(module, name):
-                bad.append(f"{path.name}: {module} {name or ''}")
+                bad.append(f"{path.relative_to(REPO)}: {module} {name or ''}")
         for node in ast.walk(tree):  # tsjax._colour.… reached as an attribute
             if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
                     and node.value.id == "tsjax" and node.attr.startswith("_")):
-                bad.append(f"{path.name}:{node.lineno}: tsjax.{node.attr}")
+                bad.append(f"{path.relative_to(REPO)}:{node.lineno}: tsjax.{node.attr}")
     assert not bad, bad
+
+
+def test_the_layer_checks_see_the_sub_packages():
+    """The scans above walk every sub-package of `fitting` and `tsjax`; fitting's
+    sub-packages' own ``__init__`` imports nothing (``import fitting.cli`` loads no fit)."""
+    for package in ("fitting", "tsjax"):
+        inits = [p for p in (REPO / package).rglob("__init__.py")
+                 if "__pycache__" not in p.parts and p.parent != REPO / package]
+        assert len(inits) >= 5, (package, inits)
+        assert {p.parent for p in inits} <= {p.parent for p in _sources(package)}
+        if package == "fitting":
+            for init in inits:
+                tree = ast.parse(init.read_text(encoding="utf-8"))
+                assert not any(isinstance(n, ast.Import | ast.ImportFrom)
+                               for n in tree.body), init
+
+
+def test_one_lazy_loader():
+    """tsjax, tsjax.internal and fitting load their names through one helper."""
+    import fitting
+    import tsjax.internal
+
+    for package in (tsjax, tsjax.internal, fitting):
+        assert package.__getattr__.__module__ == "tsjax._lazy", package.__name__
+        assert package.__dir__.__module__ == "tsjax._lazy", package.__name__
 
 
 def _private_uses(path, packages=("jax", "optimistix", "equinox")):

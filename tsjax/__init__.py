@@ -15,8 +15,9 @@ slab), `tsjax.materials` (dispersion, materials, the mineral catalogue over
 `tsjax.colour` (the CIE tables, Michel-Lévy) and `tsjax.cli` (the ``tsjax`` command).
 """
 
-import importlib
 import sys
+
+from ._lazy import lazy_names as _lazy_names
 
 # each public name and the module that defines it
 _SUBMODULES = {
@@ -107,21 +108,8 @@ def _first_use():
         _enable_compilation_cache_on_import()
 
 
-def __getattr__(name):
-    if name == "data":
-        _first_use()
-        return importlib.import_module(".data", __name__)
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    _first_use()
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value  # found directly next time
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = _lazy_names(__name__, {**_LAZY, "data": (".data", None)},
+                                   before=_first_use)
 
 
 if "jax" in sys.modules:  # JAX is loaded already: the cache is set up now, as it was

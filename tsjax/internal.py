@@ -18,6 +18,10 @@ in the ``tsjax.commands`` group naming a ``register(subparsers)`` function; see
 
 These import nothing heavy: a command's parser is built without JAX.
 
+For a package's ``__init__``: `lazy_names(package, table, before=None)`, the PEP 562
+``__getattr__`` and ``__dir__`` that load each name of ``table`` on first use (as
+`tsjax` and this module load theirs).
+
 Colour, as tsjax computes it (loaded on first use; they import JAX):
 
 - `bin_edges(n_bins)`: (n_bins + 1,) equal bins over 380–780 nm;
@@ -26,9 +30,11 @@ Colour, as tsjax computes it (loaded on first use; they import JAX):
   as a NumPy array.
 """
 
-import importlib
 from typing import TYPE_CHECKING
 
+import tsjax
+
+from ._lazy import lazy_names
 from .cli._main import (
     CLIError,
     Phases,
@@ -55,9 +61,9 @@ if TYPE_CHECKING:  # for type checkers and readers; loaded by __getattr__ at run
 
 # loaded on first use: name → (module, its name there)
 _LAZY = {
-    "bin_edges": (".colour._cie", "bin_edges"),
-    "bin_weights": (".colour._cie", "bin_weights"),
-    "xyz_to_rgb_matrix": (".colour._cie", "_xyz_to_rgb_matrix"),
+    "bin_edges": ("tsjax.colour._cie", "bin_edges"),
+    "bin_weights": ("tsjax.colour._cie", "bin_weights"),
+    "xyz_to_rgb_matrix": ("tsjax.colour._cie", "_xyz_to_rgb_matrix"),
 }
 
 __all__ = [
@@ -78,23 +84,11 @@ __all__ = [
     "show_progress",
     "version",
     "writable_path",
+    "lazy_names",
     "bin_edges",
     "bin_weights",
     "xyz_to_rgb_matrix",
 ]
 
-
-def __getattr__(name):
-    where = _LAZY.get(name)
-    if where is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import tsjax
-
-    tsjax._first_use()
-    value = getattr(importlib.import_module(where[0], "tsjax"), where[1])
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+# tsjax's first use sets up the compilation cache before the colour tables load JAX
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, before=tsjax._first_use)
