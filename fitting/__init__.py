@@ -22,6 +22,12 @@ loaded on first use (PEP 562): ``import fitting`` alone imports no JAX.
   `OrientationMap.segment`; the fabric: `orientation_tensor` (`Fabric`), pole figures
   (`plot_pole_figure`), CIP-style c-axis maps (`plot_c_axis_map`, `c_axis_colours`) and
   the stereonet convention (`trend_plunge`, `c_axis_from_trend_plunge`).
+
+The private modules behind these names are grouped by concept in sub-packages, whose own
+``__init__`` imports nothing: `fitting.core` (parameters, the engine, quality, results,
+image input), `fitting.conoscopic`, `fitting.orthoscopic`, `fitting.map`, `fitting.fabric`
+(statistics apart from the plots), `fitting.identification` and `fitting.cli` (the
+commands).
 """
 
 from tsjax.internal import lazy_names as _lazy_names

@@ -243,7 +243,7 @@ def test_sharded_over_devices_equals_one_device_in_float32():
         assert (many.dip_resolved == one.dip_resolved).all()
         truth = np.asarray(sec.labels)
         t, a = np.asarray(sec.tilt_deg)[truth], np.asarray(sec.azimuth_deg)[truth]
-        err = np.abs(np.sum(_results._lower_c_axis(t, a) * many.c_axis, -1))
+        err = np.abs(np.sum(fitting.map._results._lower_c_axis(t, a) * many.c_axis, -1))
         assert np.median(np.rad2deg(np.arccos(np.clip(err, 0, 1)))) < 0.5
         print("ok")
     """)

@@ -3,20 +3,10 @@ the microscope measured — retardations of grains, a lower bound for high-order
 birefringence or a birefringence·thickness product from an interference figure, a mean
 index, the optic sign.
 
-Who measured what is `fitting.identification._evidence`'s; the likelihoods, on fixed grids,
-are `fitting.identification._likelihood`'s. The likelihood of mineral m, in brief (all in
-numpy, on fixed grids; `identify` states it in full):
-
-- An apparent retardation Γ ± σ at normal incidence of a grain in random orientation:
-  ``∫ N(Γ; d·δ_m(t), σ) sin t dt`` over t ∈ [0°, 90°], with δ(t) = |n_e(t) − n_o| and
-  1/n_e(t)² = cos²t/n_o² + sin²t/n_e² (the c-axis uniform on the sphere), averaged over a
-  uniform distribution of the birefringence across the mineral's composition range (n_o
-  moving linearly across its own range with it), and over the thickness d ~ N(d₀, σ_d).
-- A lower bound Γ > Γ₀ (high-order white): ``P(d·δ_m(t) + ε > Γ₀)``, the same average.
-- A true birefringence, a birefringence·thickness product, a mean index: a Gaussian of the
-  measurement against a uniform distribution over the mineral's range.
-- A measured optic sign: 1 where it agrees (or the mineral's sign varies), 0.02 where it
-  does not (a sign read wrongly one time in fifty), 0.02 for isotropic minerals.
+What each item says is `fitting.identification._evidence`'s (`Evidence`); the
+likelihood of each kind of evidence against each mineral, on fixed grids of composition
+and orientation, is `fitting.identification._likelihood`'s (its docstring sums them up;
+`identify` states them in full).
 
 Grains multiply their likelihoods (a sum of logs), each marginalised on its own; the prior
 is uniform over the candidates.

@@ -2,7 +2,6 @@
 of composition and orientation, and the log-likelihood of each kind of evidence against
 it, plus the support test behind `Identification.no_good_match`.
 
-
 The likelihood of mineral m (all in numpy, on fixed grids; `identify` states it in full):
 
 - An apparent retardation Γ ± σ at normal incidence of a grain in random orientation:
@@ -15,9 +14,6 @@ The likelihood of mineral m (all in numpy, on fixed grids; `identify` states it 
   measurement against a uniform distribution over the mineral's range.
 - A measured optic sign: 1 where it agrees (or the mineral's sign varies), 0.02 where it
   does not (a sign read wrongly one time in fifty), 0.02 for isotropic minerals.
-
-Grains multiply their likelihoods (a sum of logs), each marginalised on its own; the prior
-is uniform over the candidates.
 """
 
 from __future__ import annotations

@@ -1,6 +1,30 @@
 """One target's fit (vectorised over targets by `fitting.map._tiles`): the extinction
 direction in closed form, the order from the colour curve, the slow/fast and dip choices
-by the whole stack's residual, then damped Gauss–Newton steps."""
+by the whole stack's residual, then damped Gauss–Newton steps.
+
+Why the map has its own damped Gauss–Newton, not the fitting engine's
+(`fitting.core._engine.solve`, optimistix's Levenberg–Marquardt):
+
+- The engine fits one target a call: it ranks the starts, runs one compiled refinement
+  per kept start from the host, and computes the covariances (delta method, HAC sandwich)
+  in NumPy. A map has 10⁵–10⁶ targets, which must go through one compiled program,
+  vmapped over the pixels and sharded over the devices. Called once a pixel, the engine
+  took 18 ms a pixel against this solver's 0.32 ms (56 times slower), after a 62 s
+  compile against 13 s.
+- Vmapped, the engine's solver (optimistix on the engine's materialised forward-mode
+  Jacobian) reached the same costs but took 0.55 ms a pixel (1.7 times) after a 41 s
+  compile: its while loop runs every pixel of a batch until the last one stops (and,
+  as the engine's own docstring says, its branches all run under vmap), and jacfwd
+  through the oblique Fresnel solution costs more evaluations of the model than the
+  central differences of `_linearised`. Here a fixed number of steps runs in a scan.
+- The engine solves the camera per target in closed form; a map's gains are common to
+  the whole stack (`fitting.map._gains`), since a pixel's own gains would trade a
+  first-order grey's brightness against its retardation.
+
+Measured with ``benchmarks/map_solver.py`` (256 pixels of a 24 × 24 quartz section, 8
+images, 10 steps from the same perturbed starts; float32 on 2 CPU cores shared with other
+work, so the times are rough, the ratios less so).
+"""
 
 from __future__ import annotations
 
@@ -35,7 +59,8 @@ def _gauss_newton(u, target, weight, gains, data, setup, steps):
     """``steps`` damped Gauss–Newton (Levenberg) steps, each kept only if it lowers the
     cost: ``(u, cost, JᵀJ)``, the normal matrix from the last linearisation (at the result
     when the last step was refused; else one step before it, which is what the standard
-    errors need to first order)."""
+    errors need to first order). The map's own solver, not the engine's: see the module's
+    docstring."""
     res = _bound_residual(target, weight, gains, data, setup)
     lin = functools.partial(_linearised, res)
 
