@@ -23,7 +23,10 @@ Why the map has its own damped Gauss–Newton, not the fitting engine's
 
 Measured with ``benchmarks/map_solver.py`` (256 pixels of a 24 × 24 quartz section, 8
 images, 10 steps from the same perturbed starts; float32 on 2 CPU cores shared with other
-work, so the times are rough, the ratios less so).
+work, so the times are rough, the ratios less so). With the map's default of one step a
+pixel (``--steps 1``): 0.009 ms a pixel here, 4.6 ms for the engine a call a pixel, 0.029
+ms for its solver vmapped, whose one step left the median cost 30 times higher (0.13
+against 0.004).
 """
 
 from __future__ import annotations
