@@ -32,8 +32,6 @@ Colour, as tsjax computes it (loaded on first use; they import JAX):
 
 from typing import TYPE_CHECKING
 
-import tsjax
-
 from ._lazy import lazy_names
 from .cli._main import (
     CLIError,
@@ -90,5 +88,13 @@ __all__ = [
     "xyz_to_rgb_matrix",
 ]
 
-# tsjax's first use sets up the compilation cache before the colour tables load JAX
-__getattr__, __dir__ = lazy_names(__name__, _LAZY, before=tsjax._first_use)
+
+def _first_use():
+    """tsjax's first use (the compilation cache) before the colour tables load JAX; looked
+    up when a name is first loaded, not at import (``tsjax`` may still be importing)."""
+    import tsjax
+
+    tsjax._first_use()
+
+
+__getattr__, __dir__ = lazy_names(__name__, _LAZY, before=_first_use)
