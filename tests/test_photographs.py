@@ -177,11 +177,14 @@ def test_fit_of_a_clipped_rim_with_the_melatope_near_it():
 
 
 def test_a_figure_the_model_cannot_explain_is_not_believed(outside):
-    """Noise with a few blobs is no interference figure: the fit says so."""
+    """Noise with a few blobs is no interference figure: the fit says so. (The thickness
+    given, the simple camera and the coarse grid only: the verdict is the point here, and
+    the search over every order, the camera's trial and the fine grid cost minutes.)"""
     rng = np.random.default_rng(3)
     img = np.clip(gaussian_filter(rng.uniform(size=(90, 100, 3)), (4, 4, 0)) * 2 - 0.5, 0, 1)
     fit = fitting.fit_conoscopic(img.astype(np.float32), material="calcite",
-                                 aperture="outside")
+                                 thickness_um=30.0, aperture="outside", camera="simple",
+                                 grid=48)
     assert not fit.success
     assert fit.quality.verdict == "poor"
     assert "not believable" in fit.message
