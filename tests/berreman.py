@@ -1,6 +1,7 @@
-"""An independent reference for one plane wave through a uniaxial slab: the modes from the
-6 × 6 Maxwell eigenproblem (scipy's generalised eigensolver), the boundary conditions
-solved as full linear systems at both faces. It shares no code with tsjax."""
+"""An independent reference for one plane wave through an anisotropic slab (uniaxial, or
+any real symmetric permittivity: biaxial): the modes from the 6 × 6 Maxwell eigenproblem
+(scipy's generalised eigensolver), the boundary conditions solved as full linear systems
+at both faces. It shares no code with tsjax."""
 
 import numpy as np
 import scipy.linalg
@@ -37,9 +38,22 @@ def _isotropic_ps(n, kx, ky, sign):
 
 
 def transmittance(n_o, n_e, tilt, azimuth, d_um, lam_nm, kx, ky, pol, ana, n_in, n_out):
-    """Power transmittance (angles in radians), polariser and analyser in the pupil."""
+    """Power transmittance of a uniaxial slab (angles in radians), polariser and analyser
+    in the pupil."""
     c = np.array([np.sin(tilt) * np.cos(azimuth), np.sin(tilt) * np.sin(azimuth), np.cos(tilt)])
     eps = n_o**2 * np.eye(3) + (n_e**2 - n_o**2) * np.outer(c, c)
+    return transmittance_eps(eps, d_um, lam_nm, kx, ky, pol, ana, n_in, n_out)
+
+
+def crystal_kz(eps, kx, ky):
+    """The two forward kz of the medium ``eps`` (3 × 3, real symmetric), sorted."""
+    return np.sort(np.real(_crystal_modes(np.asarray(eps, dtype=complex), kx, ky)[2]))
+
+
+def transmittance_eps(eps, d_um, lam_nm, kx, ky, pol, ana, n_in, n_out):
+    """Power transmittance of a slab of relative permittivity ``eps`` (3 × 3, real
+    symmetric, in the specimen frame), polariser and analyser in the pupil (radians)."""
+    eps = np.asarray(eps, dtype=complex)
     fwd, bwd, kz = _crystal_modes(eps, kx, ky)
     f_in, kz_in, beta = _isotropic_ps(n_in, kx, ky, +1)
     b_in, _, _ = _isotropic_ps(n_in, kx, ky, -1)

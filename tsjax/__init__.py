@@ -26,7 +26,7 @@ _SUBMODULES = {
     ".materials._dispersion": ("Cauchy", "Constant", "Dispersion", "InversePole", "Sellmeier"),
     ".rendering._interference_map": ("IntensityMap", "InterferenceMap", "PaperMap"),
     ".optics._jones": ("Paths", "apply_modifier", "coherency_matrix", "linear_polarizer"),
-    ".materials._material": ("IsotropicMaterial", "UniaxialMaterial"),
+    ".materials._material": ("BiaxialMaterial", "IsotropicMaterial", "UniaxialMaterial"),
     ".colour._michel_levy": ("michel_levy", "michel_levy_xyz", "plot_michel_levy"),
     ".scene._microscope": ("Microscope", "wave_transmittance"),
     ".materials._catalogue": ("mineral", "minerals"),
@@ -36,7 +36,8 @@ _SUBMODULES = {
     ".rendering._render": ("ValidRangeWarning", "render"),
     "._cache": ("enable_compilation_cache",),
     ".rendering._sampler": ("MonteCarlo", "Quadrature", "Sampler"),
-    ".scene._specimen": ("GrainSection", "Local", "Plate", "Specimen", "Wedge", "voronoi_section"),
+    ".scene._specimen": ("BiaxialLocal", "GrainSection", "Local", "Plate", "Specimen", "Wedge",
+                         "voronoi_section"),
 }
 _LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 
@@ -66,6 +67,7 @@ __all__ = [
     "apply_modifier",
     "coherency_matrix",
     "linear_polarizer",
+    "BiaxialMaterial",
     "IsotropicMaterial",
     "UniaxialMaterial",
     "michel_levy",
@@ -79,6 +81,7 @@ __all__ = [
     "Plate",
     "Specimen",
     "Local",
+    "BiaxialLocal",
     "Wedge",
     "GrainSection",
     "voronoi_section",

@@ -1,15 +1,19 @@
-"""Uniaxial materials: an ordinary and an extraordinary index, each a function of λ."""
+"""Materials: uniaxial (an ordinary and an extraordinary index), biaxial (three principal
+indices) and isotropic, each index a function of λ."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
 import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
 
-from .._checks import check_finite
+from .._checks import as_float_array, check_finite
 from ._dispersion import Constant, Dispersion
 
-__all__ = ["UniaxialMaterial", "IsotropicMaterial"]
+__all__ = ["UniaxialMaterial", "BiaxialMaterial", "IsotropicMaterial", "two_v_z_rad"]
 
 
 def _as_dispersion(value) -> Dispersion | Callable:
@@ -51,6 +55,112 @@ class UniaxialMaterial(eqx.Module):
     def birefringence(self, wavelength_nm):
         """`n_e(λ) − n_o(λ)` (signed), λ in nm."""
         return self.n_e(wavelength_nm) - self.n_o(wavelength_nm)
+
+
+def _safe_sqrt(x):
+    ok = x > 0
+    return jnp.where(ok, jnp.sqrt(jnp.where(ok, x, 1)), 0)
+
+
+def two_v_z_rad(n_alpha, n_beta, n_gamma):
+    """2V_z in radians from the principal indices (arrays, broadcast together).
+
+    V_z is the angle between each optic axis and the indicatrix Z axis (the γ vibration
+    direction), in the X–Z plane:
+
+        cos² V_z = n_α² (n_γ − n_β)(n_γ + n_β) / (n_β² (n_γ − n_α)(n_γ + n_α)),
+
+    evaluated as ``V_z = atan2(n_γ sqrt((n_β − n_α)(n_β + n_α)), n_α sqrt((n_γ − n_β)(n_γ +
+    n_β)))`` (the same formula with the differences of squares factored, so that neither
+    a small 2V nor one near 180° loses digits). 2V_z runs from 0 (uniaxial positive,
+    n_α = n_β) to π (uniaxial negative, n_β = n_γ); it is 0 for an isotropic medium.
+    """
+    y = n_gamma * _safe_sqrt((n_beta - n_alpha) * (n_beta + n_alpha))
+    x = n_alpha * _safe_sqrt((n_gamma - n_beta) * (n_gamma + n_beta))
+    both = (x > 0) | (y > 0)
+    return 2 * jnp.where(both, jnp.arctan2(y, jnp.where(both, x, 1)), 0)
+
+
+def _concrete(d):
+    """A constant index as a float, or None (a formula, or a traced value)."""
+    if isinstance(d, Constant) and not isinstance(d.value, jax.core.Tracer):
+        v = np.asarray(d.value)
+        return float(v) if v.ndim == 0 else None
+    return None
+
+
+_SIGN_NM = 589.3  # the optic sign is that at the sodium D line
+
+
+class BiaxialMaterial(eqx.Module):
+    """A biaxial crystal: principal indices `n_alpha ≤ n_beta ≤ n_gamma`, each a function
+    of the wavelength in nm.
+
+    Arguments:
+        n_alpha, n_beta, n_gamma: the principal indices for light vibrating along the
+            indicatrix X, Y and Z axes, as floats (constant with λ), as `tsjax.dispersion`
+            formulas, or as any callable of the wavelength in nm (as `UniaxialMaterial`
+            takes them). Constant indices must be ordered n_α ≤ n_β ≤ n_γ; formulas are
+            checked inside renders only for being physical (n ≥ 1), so keep their order
+            over the wavelengths used (where two dispersion curves cross, the
+            labels X, Y, Z of the axes would swap).
+        name, source, valid_range_nm: as for `UniaxialMaterial`.
+
+    Conventions: 2V_z (`two_v_deg`) is the angle between the two optic axes measured
+    across Z (0–180°); the crystal is optically positive (``optic_sign == "+"``) when
+    2V_z < 90° at 589.3 nm, negative (``"-"``) when 2V_z > 90° (exactly 90°: ``"+"``,
+    by this convention). n_α = n_β is a uniaxial positive crystal (optic axis Z), n_β =
+    n_γ a uniaxial negative one (optic axis X); both are computed exactly by the biaxial
+    physics.
+    """
+
+    n_alpha: Dispersion | Callable = eqx.field(converter=_as_dispersion)
+    n_beta: Dispersion | Callable = eqx.field(converter=_as_dispersion)
+    n_gamma: Dispersion | Callable = eqx.field(converter=_as_dispersion)
+    name: str = eqx.field(default="custom", static=True)
+    source: str = eqx.field(default="user-supplied", static=True)
+    valid_range_nm: tuple[float, float] = eqx.field(default=(0.0, float("inf")), static=True)
+
+    def __check_init__(self):
+        for name in ("n_alpha", "n_beta", "n_gamma"):
+            _check_index(name, getattr(self, name))
+        a, b, g = (_concrete(getattr(self, n)) for n in ("n_alpha", "n_beta", "n_gamma"))
+        if a is not None and b is not None and a > b:
+            raise ValueError(f"n_beta must be >= n_alpha (n_alpha ≤ n_beta ≤ n_gamma), got "
+                             f"n_alpha={a}, n_beta={b}")
+        if b is not None and g is not None and b > g:
+            raise ValueError(f"n_gamma must be >= n_beta (n_alpha ≤ n_beta ≤ n_gamma), got "
+                             f"n_beta={b}, n_gamma={g}")
+        if a is not None and g is not None and a > g:
+            raise ValueError(f"n_gamma must be >= n_alpha (n_alpha ≤ n_beta ≤ n_gamma), got "
+                             f"n_alpha={a}, n_gamma={g}")
+
+    def indices(self, wavelength_nm):
+        """``(n_α, n_β, n_γ)`` at ``wavelength_nm`` (nm)."""
+        return (self.n_alpha(wavelength_nm), self.n_beta(wavelength_nm),
+                self.n_gamma(wavelength_nm))
+
+    def birefringence(self, wavelength_nm):
+        """The maximum birefringence `n_γ(λ) − n_α(λ)` (≥ 0), λ in nm."""
+        return self.n_gamma(wavelength_nm) - self.n_alpha(wavelength_nm)
+
+    def two_v_deg(self, wavelength_nm=_SIGN_NM):
+        """2V_z in degrees (0–180): the angle between the optic axes across Z, at
+        ``wavelength_nm`` (nm; any shape). Its change with λ is the dispersion of the
+        optic axes (r < v where 2V_z of the acute bisectrix grows towards the violet)."""
+        return jnp.rad2deg(two_v_z_rad(*self.indices(as_float_array(wavelength_nm))))
+
+    def acute_two_v_deg(self, wavelength_nm=_SIGN_NM):
+        """The acute 2V in degrees (0–90): 2V_z for a positive crystal, 180° − 2V_z (that
+        is 2V_x) for a negative one."""
+        t = self.two_v_deg(wavelength_nm)
+        return jnp.minimum(t, 180 - t)
+
+    @property
+    def optic_sign(self) -> str:
+        """``"+"`` if 2V_z < 90° at 589.3 nm (Z the acute bisectrix), else ``"-"``
+        (ASCII, as in `tsjax.data.minerals`). Needs concrete indices."""
+        return "+" if float(self.two_v_deg(_SIGN_NM)) <= 90.0 else "-"
 
 
 class IsotropicMaterial(eqx.Module):

@@ -1,5 +1,6 @@
 """A uniaxial slab between two isotropic media: its plane-wave Jones matrix, split into
-the o and e paths, and the public plane-wave transmittance of a `Plate`."""
+the o and e paths, and the public plane-wave transmittance of a `Plate` (a biaxial
+plate's goes through `tsjax.optics._biaxial_slab`, chosen by the material's type)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import jax.numpy as jnp
 
 from .._checks import as_float_array, check_finite, common_float_dtype
 from ..scene._specimen import Plate
+from ._biaxial_slab import biaxial_jones_terms, biaxial_slab_vectors
 from ._faces import ModeSet, transmission
 from ._jones import Paths, coherent_intensity, pupil_to_ps
 from ._modes import (
@@ -197,11 +199,31 @@ def _broadcast_plane_wave(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_
     return lam, kx, ky, jnp.deg2rad(pol), jnp.deg2rad(ana), n_in, n_out, d, axis, n_o, n_e
 
 
-def _evanescent_guard(value, kx, ky, n_in, n_out, n_o, n_e):
+def _broadcast_biaxial(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in,
+                       n_out):
+    """As `_broadcast_plane_wave` for a biaxial plate: ``(..., r, (n_α, n_β, n_γ))`` with
+    the orientation ``r`` (3, 3) in the common dtype (it broadcasts as a constant)."""
+    args = [as_float_array(v) for v in (wavelength_nm, kx, ky, polarizer_deg, analyzer_deg,
+                                        n_in, n_out, plate.thickness_um)]
+    r = plate.rotation()
+    # the default orientation (the identity) adapts to the inputs' dtype, like a float
+    dtype = common_float_dtype(*args, *(() if plate.orientation is None else (r,)))
+    args = jnp.broadcast_arrays(*(a.astype(dtype) for a in args))
+    lam, kx, ky, pol, ana, n_in, n_out, d = args
+    indices = plate.material.indices(lam)
+    return (lam, kx, ky, jnp.deg2rad(pol), jnp.deg2rad(ana), n_in, n_out, d, r.astype(dtype),
+            indices)
+
+
+def _evanescent_guard(value, kx, ky, n_in, n_out, n_o, n_e, n_3=None):
     k2 = kx * kx + ky * ky
     nmin = jnp.minimum(jnp.minimum(n_in, n_out), jnp.minimum(n_o, n_e))
+    bad = ~(n_o >= 1) | ~(n_e >= 1)
+    if n_3 is not None:
+        nmin = jnp.minimum(nmin, n_3)
+        bad = bad | ~(n_3 >= 1)
     value = eqx.error_if(
-        value, ~(n_o >= 1) | ~(n_e >= 1),
+        value, bad,
         "wavelength_nm: the material's dispersion formula gives no physical index there "
         "(n < 1 or NaN); see its valid_range_nm",
     )
@@ -217,10 +239,19 @@ def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.
     transmittance of the unit-power input ``e``. Wavelength in nm; phase from z = 0."""
     check_model(model)
     _validate_wave(wavelength_nm, kx, ky, n_in, n_out)
-    lam, kx, ky, _, _, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
-        plate, wavelength_nm, kx, ky, 0.0, 0.0, n_in, n_out
-    )
-    j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
+    if plate.biaxial:
+        lam, kx, ky, _, _, n_in, n_out, d, r, indices = _broadcast_biaxial(
+            plate, wavelength_nm, kx, ky, 0.0, 0.0, n_in, n_out
+        )
+        j_o, j_e, kz_o, dkz = biaxial_jones_terms(*indices, r, kx, ky, n_in, n_out, model)
+        extra = [i[..., None, None] for i in indices[1:]]
+        n_o = indices[0]
+    else:
+        lam, kx, ky, _, _, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
+            plate, wavelength_nm, kx, ky, 0.0, 0.0, n_in, n_out
+        )
+        j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
+        extra = [n_e[..., None, None]]
     w = 2 * jnp.pi * d * 1e3 / lam
 
     def phasor(phase):
@@ -230,7 +261,7 @@ def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.
     j = j_o.astype(ph_o.dtype) * ph_o + j_e.astype(ph_e.dtype) * ph_e
     return _evanescent_guard(j, kx[..., None, None], ky[..., None, None],
                              n_in[..., None, None], n_out[..., None, None],
-                             n_o[..., None, None], n_e[..., None, None])
+                             n_o[..., None, None], *extra)
 
 
 def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polarizer_deg=0.0,
@@ -238,7 +269,8 @@ def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polari
     """Power transmittance of one plane wave through polariser, plate and analyser.
 
     Arguments (all broadcast together):
-        plate: the `Plate`.
+        plate: the `Plate`, uniaxial or biaxial (`BiaxialMaterial`: the exact modes of a
+            general anisotropic slab, `tsjax.optics._biaxial`).
         wavelength_nm: vacuum wavelength in nm.
         kx, ky: reduced transverse wave vector ``n sinθ (cos β, sin β)``.
         polarizer_deg, analyzer_deg: transmission axes in degrees from +x towards +y
@@ -253,6 +285,16 @@ def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polari
     """
     check_model(model)
     _validate_wave(wavelength_nm, kx, ky, n_in, n_out, polarizer_deg, analyzer_deg)
+    if plate.biaxial:
+        lam, kx, ky, pol, ana, n_in, n_out, d, r, indices = _broadcast_biaxial(
+            plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out
+        )
+        w0, w1, kz0, dkz = biaxial_slab_vectors(*indices, r, kx, ky, pol, n_in, n_out, model)
+        ca, sa = jnp.cos(ana), jnp.sin(ana)
+        amp = jnp.stack([ca * w[0] + sa * w[1] for w in (w0, w1)], axis=-1)
+        paths = paths_through(amp, kz0, dkz, d, lam)
+        t = coherent_intensity(paths, cos=lambda c: jnp.cos(2 * jnp.pi * c))
+        return _evanescent_guard(t, kx, ky, n_in, n_out, *indices)
     lam, kx, ky, pol, ana, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
         plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out
     )

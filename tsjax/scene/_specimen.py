@@ -1,4 +1,4 @@
-"""What is looked at: sections of a uniaxial crystal."""
+"""What is looked at: sections of uniaxial crystals, and plates of biaxial ones."""
 
 from __future__ import annotations
 
@@ -10,17 +10,18 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._checks import as_float_array, check_finite
-from ..materials._material import UniaxialMaterial
+from ..materials._material import BiaxialMaterial, UniaxialMaterial
 from ..optics._modes import optic_axis
 
-__all__ = ["Specimen", "Local", "Plate", "Wedge", "GrainSection", "voronoi_section"]
+__all__ = ["Specimen", "Local", "BiaxialLocal", "Plate", "Wedge", "GrainSection",
+           "voronoi_section", "check_rotation", "stage_turned"]
 
 
-def _check_crystal(specimen) -> None:
-    if not isinstance(specimen.material, UniaxialMaterial):
-        raise ValueError(
-            f"material must be a UniaxialMaterial, got {type(specimen.material).__name__}"
-        )
+def _check_crystal(specimen, biaxial=False) -> None:
+    allowed = (UniaxialMaterial, BiaxialMaterial) if biaxial else UniaxialMaterial
+    if not isinstance(specimen.material, allowed):
+        kinds = "a UniaxialMaterial or a BiaxialMaterial" if biaxial else "a UniaxialMaterial"
+        raise ValueError(f"material must be {kinds}, got {type(specimen.material).__name__}")
     check_finite("thickness_um", specimen.thickness_um, minimum=0.0)
     check_finite("tilt_deg", specimen.tilt_deg)
     check_finite("azimuth_deg", specimen.azimuth_deg)
@@ -45,6 +46,62 @@ class Local(NamedTuple):
     tilt_deg: jax.Array
     azimuth_deg: jax.Array
     thickness_um: jax.Array
+
+
+class BiaxialLocal(NamedTuple):
+    """What a ray meets at one point of a biaxial specimen (`Specimen.local` of a biaxial
+    `Plate`, or of a specimen of one's own; the microscope picks the biaxial physics
+    from this type, at trace time).
+
+    Attributes:
+        n_alpha, n_beta, n_gamma: the principal indices at the ray's wavelength,
+            broadcastable to the rays' shape (R,).
+        orientation: (3, 3) or (R, 3, 3) rotation whose columns are the indicatrix X, Y, Z
+            axes in the specimen's frame (x right, y up, z the plate normal towards the
+            observer), before the stage turns it.
+        thickness_um: the thickness of crystal the ray crosses, µm (>= 0).
+    """
+
+    n_alpha: jax.Array
+    n_beta: jax.Array
+    n_gamma: jax.Array
+    orientation: jax.Array
+    thickness_um: jax.Array
+
+
+def check_rotation(name: str, r, tolerance: float = 1e-5) -> None:
+    """Raise ValueError naming ``name`` unless a concrete ``r`` is a finite (3, 3) proper
+    rotation: ``|RᵀR − I| ≤ tolerance`` elementwise and det R > 0."""
+    if r.shape != (3, 3):
+        raise ValueError(f"{name} must be a 3 × 3 rotation matrix, got shape {r.shape}")
+    if isinstance(r, jax.core.Tracer):
+        return
+    m = np.asarray(r, dtype=float)
+    if not np.all(np.isfinite(m)):
+        raise ValueError(f"{name} must be finite, got {m}")
+    err = float(np.max(np.abs(m.T @ m - np.eye(3))))
+    if err > tolerance:
+        raise ValueError(f"{name} must be orthonormal (its columns the indicatrix X, Y, Z "
+                         f"axes as unit vectors): |RᵀR − I| = {err:.3g} > {tolerance:g}")
+    if np.linalg.det(m) <= 0:
+        raise ValueError(f"{name} must be a proper rotation (det +1, right-handed X, Y, Z), "
+                         f"got det {np.linalg.det(m):.6g}")
+
+
+def stage_turned(orientation, stage_deg):
+    """``Rz(stage) · R``: the indicatrix axes (columns of ``orientation``, (..., 3, 3))
+    with the stage turned by ``stage_deg`` (degrees, counter-clockwise seen from the
+    observer) about z."""
+    t = jnp.deg2rad(as_float_array(stage_deg))
+    x, y, z = orientation[..., 0, :], orientation[..., 1, :], orientation[..., 2, :]
+    shape = jnp.broadcast_shapes(t.shape + (1,), x.shape)
+    c, s = (jnp.broadcast_to(f(t)[..., None], shape) for f in (jnp.cos, jnp.sin))
+    x, y, z = (jnp.broadcast_to(v, shape) for v in (x, y, z))
+    return jnp.stack([c * x - s * y, s * x + c * y, z], axis=-2)
+
+
+def _as_rotation(r):
+    return None if r is None else as_float_array(r)
 
 
 class Specimen(eqx.Module):
@@ -111,29 +168,78 @@ def _cell_index(coordinate_um, extent_um, n):
 
 
 class Plate(Specimen):
-    """A plane-parallel section of a uniaxial crystal, faces at z = 0 and z = d.
+    """A plane-parallel section of a uniaxial or biaxial crystal, faces at z = 0 and z = d.
 
     Arguments:
-        material: a `UniaxialMaterial` (e.g. ``tsjax.mineral("quartz")``).
+        material: a `UniaxialMaterial` (e.g. ``tsjax.mineral("quartz")``) or a
+            `BiaxialMaterial`.
         thickness_um: d in µm (>= 0).
-        tilt_deg: angle t of the optic axis from the plate normal, degrees.
-        azimuth_deg: azimuth a of the optic axis from +x towards +y, degrees.
+        tilt_deg: angle t of the optic axis from the plate normal, degrees (uniaxial).
+        azimuth_deg: azimuth a of the optic axis from +x towards +y, degrees (uniaxial).
+        orientation: biaxial only: a 3 × 3 rotation R whose columns are the indicatrix X,
+            Y and Z axes (the α, β and γ vibration directions) in the specimen frame: x
+            right, y up, z the plate normal towards the observer (the frame of
+            ``tilt_deg`` and ``azimuth_deg``). Default the identity: X along x, Y along
+            y, Z normal to the plate. It must be finite, orthonormal (to 1e-5) and
+            right-handed (det +1). The stage turns it about z: ``Rz(stage) · R``.
+
+    A uniaxial plate is oriented by ``tilt_deg`` and ``azimuth_deg`` and takes no
+    ``orientation``; a biaxial plate is oriented by ``orientation`` alone and leaves
+    ``tilt_deg`` and ``azimuth_deg`` at 0 (either mix raises). A uniaxial crystal may
+    also be given as a `BiaxialMaterial` with n_α = n_β (optic axis Z) or n_β = n_γ
+    (optic axis X): it gives the same results through the biaxial physics, more slowly.
     """
 
-    material: UniaxialMaterial
+    material: UniaxialMaterial | BiaxialMaterial
     thickness_um: jax.Array = eqx.field(converter=as_float_array)
     tilt_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
     azimuth_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
+    orientation: jax.Array | None = eqx.field(converter=_as_rotation, default=None)
 
     def __check_init__(self):
-        _check_crystal(self)
+        _check_crystal(self, biaxial=True)
+        if isinstance(self.material, BiaxialMaterial):
+            if self.orientation is not None:
+                check_rotation("orientation", self.orientation)
+            for name in ("tilt_deg", "azimuth_deg"):
+                v = getattr(self, name)
+                if not isinstance(v, jax.core.Tracer) and np.any(np.asarray(v) != 0):
+                    raise ValueError(f"{name}: a biaxial plate is oriented by orientation "
+                                     f"(a 3 × 3 rotation), not by {name}; got {v}")
+        elif self.orientation is not None:
+            raise ValueError("orientation is for a BiaxialMaterial; orient a uniaxial "
+                             "plate by tilt_deg and azimuth_deg")
+
+    @property
+    def biaxial(self) -> bool:
+        """Whether the material is a `BiaxialMaterial` (static)."""
+        return isinstance(self.material, BiaxialMaterial)
 
     def axis(self, stage_deg=0.0):
-        """The optic axis (..., 3) with the stage turned by ``stage_deg`` (degrees)."""
+        """The optic axis (..., 3) with the stage turned by ``stage_deg`` (degrees);
+        uniaxial plates only (a biaxial one has two: see `rotation`)."""
+        if self.biaxial:
+            raise ValueError("axis: a biaxial plate has two optic axes; use rotation()")
         return _axis(self.tilt_deg, self.azimuth_deg, stage_deg)
+
+    def rotation(self, stage_deg=0.0):
+        """The indicatrix axes as the columns of a (3, 3) rotation with the stage turned
+        by ``stage_deg`` (degrees); biaxial plates only."""
+        if not self.biaxial:
+            raise ValueError("rotation: a uniaxial plate is oriented by its axis(); "
+                             "rotation() is for biaxial plates")
+        return stage_turned(self._orientation(), stage_deg)
+
+    def _orientation(self):
+        if self.orientation is None:
+            return jnp.eye(3, dtype=jnp.result_type(self.thickness_um))
+        return self.orientation
 
     def local(self, x_um, y_um, wavelength_nm):
         del x_um, y_um
+        if self.biaxial:
+            r = self._orientation().astype(jnp.result_type(wavelength_nm))
+            return BiaxialLocal(*self.material.indices(wavelength_nm), r, self.thickness_um)
         return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
                      self.tilt_deg, self.azimuth_deg, self.thickness_um)
 
