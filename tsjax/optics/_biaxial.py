@@ -99,7 +99,7 @@ def _q_derivative(k1, k2, k3, r1, r2, r3, d1, d3, abcs, outer):
     dc = 2 * k2 * r2 * d1 * d3
     ok = s > 0
     ds = jnp.where(ok, (b * db - 2 * a * dc) / jnp.where(ok, s, 1), 0)
-    return (db + ds if outer else db - ds) / (2 * a)
+    return (db + jnp.where(outer, ds, -ds)) / (2 * a)
 
 
 def _newton_steps(dtype) -> int:
@@ -111,39 +111,61 @@ def _residual(u, c, r3, eb, d1, d3, kzb_signed, outer):
     ``r3`` those of z."""
     k1, k2, k3 = (c[i] + u * r3[i] for i in range(3))
     q_in, q_out, abcs = _q_roots(k1, k2, k3, eb, d1, d3)
-    g = (2 * kzb_signed + u) * u - (q_out if outer else q_in)
+    g = (2 * kzb_signed + u) * u - jnp.where(outer, q_out, q_in)
     dg = 2 * (kzb_signed + u) - _q_derivative(k1, k2, k3, *r3, d1, d3, abcs, outer)
     return g, dg
 
 
 def _sheet_u(r, kx, ky, kzb_signed, eb, d1, d3, outer):
-    """``u`` of one sheet for the wave ``kz = kzb_signed + u``."""
+    """``u`` of the sheet ``outer`` (a boolean array: the outer sheet, else the inner) for
+    the wave ``kz = kzb_signed + u``."""
     c = _principal(r, kx, ky, kzb_signed)  # k at u = 0
     r3 = (r[..., 2, 0], r[..., 2, 1], r[..., 2, 2])
     # the guess: q at k(0), then 2σ kz_β u + u² = q solved for u without cancellation
     q0_in, q0_out, _ = _q_roots(*c, eb, d1, d3)
-    q0 = q0_out if outer else q0_in
+    q0 = jnp.where(outer, q0_out, q0_in)
     root = jnp.sqrt(jnp.maximum(kzb_signed * kzb_signed + q0, 0))
     sigma = jnp.where(kzb_signed >= 0, 1, -1).astype(q0.dtype)
-    u = jax.lax.stop_gradient(sigma * q0 / (jnp.abs(kzb_signed) + root))
+    # (at most half of kz_β away, so that it starts on the right side of the sheet)
+    guess = jnp.maximum(q0 / (jnp.abs(kzb_signed) + root), -0.5 * jnp.abs(kzb_signed))
+    u = jax.lax.stop_gradient(sigma * guess)
     frozen = jax.lax.stop_gradient((c, r3, eb, d1, d3, kzb_signed))
+    kzb_frozen = frozen[-1]
     for _ in range(_newton_steps(u.dtype)):
         g, dg = _residual(u, *frozen, outer)
-        u = u - g / dg
+        step = g / dg
+        # the forward and backward crossings of a sheet are roots of the same G: a step
+        # may not take more than half of σ kz (which is > 0 at the root, |K| < n_α),
+        # so that the iteration keeps to its own crossing near grazing incidence
+        limit = 0.5 * sigma * (kzb_frozen + u)
+        u = u - sigma * jnp.minimum(sigma * step, limit)
     # one last step with live inputs and a frozen slope: its value is the converged root
     # (to the square of the error), its derivative −∂G/∂θ / G', that of the implicit root
     g, dg = _residual(u, c, r3, eb, d1, d3, kzb_signed, outer)
     return u - g / jax.lax.stop_gradient(dg)
 
 
+def _stacked(values, n, shape):
+    """Each of ``values`` broadcast to ``shape`` with a leading axis of 1 (rank-explicit),
+    to meet arrays of ``n`` stacked waves."""
+    del n
+    return [jnp.broadcast_to(v, shape)[None] for v in values]
+
+
 def _roots(n_alpha, n_beta, n_gamma, r, kx, ky):
     """``(kzb, u0, u1, b0, b1)``: kz_β and the u of the forward inner and outer and the
-    backward inner and outer waves."""
+    backward inner and outer waves (solved together, stacked on a leading axis)."""
     eb, d1, d3 = principal_differences(n_alpha, n_beta, n_gamma)
     kzb = safe_sqrt(eb - kx * kx - ky * ky)
-    us = [_sheet_u(r, kx, ky, sign * kzb, eb, d1, d3, outer)
-          for sign in (1, -1) for outer in (False, True)]
-    return (kzb, *us)
+    shape = jnp.broadcast_shapes(*(jnp.shape(v) for v in (kzb, d1, d3, kx, ky)),
+                                 r.shape[:-2])
+    lead = (4,) + (1,) * len(shape)
+    sign = jnp.asarray([1, 1, -1, -1], kzb.dtype).reshape(lead)
+    outer = jnp.asarray([False, True, False, True]).reshape(lead)
+    eb4, d14, d34, kx4, ky4, kzb4 = _stacked((eb, d1, d3, kx, ky, kzb), 4, shape)
+    r4 = jnp.broadcast_to(r, shape + (3, 3))[None]
+    u = _sheet_u(r4, kx4, ky4, sign * kzb4, eb4, d14, d34, outer)
+    return (jnp.broadcast_to(kzb, shape), u[0], u[1], u[2], u[3])
 
 
 def biaxial_kz(n_alpha, n_beta, n_gamma, r, kx, ky):
@@ -239,9 +261,13 @@ def biaxial_modes(n_alpha, n_beta, n_gamma, r, kx, ky):
     """The four modes for the transverse ``(kx, ky)``: ``(kz0, dkz, e_fwd, h_fwd, e_bwd,
     h_bwd)`` with the fields (..., 3, 2) (inner sheet first)."""
     kzb, u0, u1, b0, b1 = _roots(n_alpha, n_beta, n_gamma, r, kx, ky)
-    e_f, h_f = biaxial_fields(n_alpha, n_beta, n_gamma, r, kx, ky, kzb, u0, u1)
-    e_b, h_b = biaxial_fields(n_alpha, n_beta, n_gamma, r, kx, ky, -kzb, b0, b1)
-    return kzb + u0, u1 - u0, e_f, h_f, e_b, h_b
+    shape = kzb.shape
+    # the forward and the backward pairs together, stacked on a leading axis
+    na, nb, ng, kx2, ky2 = _stacked((n_alpha, n_beta, n_gamma, kx, ky), 2, shape)
+    r2 = jnp.broadcast_to(r, shape + (3, 3))[None]
+    e, h = biaxial_fields(na, nb, ng, r2, kx2, ky2, jnp.stack([kzb, -kzb]),
+                          jnp.stack([u0, b0]), jnp.stack([u1, b1]))
+    return kzb + u0, u1 - u0, e[0], h[0], e[1], h[1]
 
 
 def section_indices(n_alpha, n_beta, n_gamma, r):

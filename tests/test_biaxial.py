@@ -1,0 +1,412 @@
+"""Biaxial crystals: the material, the plate's orientation, and the exact plane-wave
+physics against the independent 6 × 6 solver in `berreman` and against closed forms."""
+
+import berreman
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from helpers import cast
+
+import tsjax
+from tsjax.optics._biaxial import biaxial_kz, euler_rotation
+
+LAMBDAS = np.array([400.0, 486.1, 550.0, 589.3, 656.3, 760.0])
+_T = eqx.filter_jit(tsjax.plane_wave_transmittance)
+_J = eqx.filter_jit(tsjax.jones_matrix)
+# float32 against the float64 reference: the transmittance of 30-60 µm plates at up to
+# 0.95 n_min (measured worst ~1e-5 over these cases; documented in the README)
+F32_ATOL = 1e-4
+
+
+def _random_biaxial(rng, big=False):
+    n = np.sort(rng.uniform(1.45, 1.9, 3))
+    spread = rng.uniform(0.002, 0.25 if big else 0.08)
+    n = n[0] + (n - n[0]) * spread / max(n[2] - n[0], 1e-9)
+    return n
+
+
+def _random_case(rng):
+    n = _random_biaxial(rng)
+    angles = rng.uniform(-np.pi, np.pi, 3)
+    r = np.asarray(euler_rotation(*angles))
+    n_in, n_out = rng.uniform(1.0, 1.6, 2)
+    k = rng.uniform(0, 0.95) * min(n_in, n_out, n[0])
+    phi = rng.uniform(0, 2 * np.pi)
+    return dict(n=n, r=r, d=rng.uniform(1, 60), lam=rng.uniform(400, 700), kx=k * np.cos(phi),
+                ky=k * np.sin(phi), pol=rng.uniform(-np.pi, np.pi),
+                ana=rng.uniform(-np.pi, np.pi), n_in=n_in, n_out=n_out)
+
+
+def _plate(c, dtype=None):
+    plate = tsjax.Plate(tsjax.BiaxialMaterial(*c["n"]), c["d"], orientation=c["r"])
+    return plate if dtype is None else cast(plate, dtype)
+
+
+@jax.jit
+@jax.vmap
+def _batched(n, r, d, lam, kx, ky, pol, ana, n_in, n_out):
+    plate = tsjax.Plate(tsjax.BiaxialMaterial(n[0], n[1], n[2]), d, orientation=r)
+    return tsjax.plane_wave_transmittance(plate, lam, kx, ky, jnp.rad2deg(pol),
+                                          jnp.rad2deg(ana), n_in, n_out)
+
+
+_FIELDS = ("n", "r", "d", "lam", "kx", "ky", "pol", "ana", "n_in", "n_out")
+
+
+def _tsjax_t(cases, dtype=jnp.float64):
+    """tsjax's transmittances of a list of cases, in one compiled call."""
+    return np.asarray(_batched(*(jnp.asarray(np.stack([c[f] for c in cases]), dtype)
+                                 for f in _FIELDS)))
+
+
+def _reference_t(cases):
+    out = []
+    for c in cases:
+        eps = c["r"] @ np.diag(c["n"] ** 2) @ c["r"].T
+        out.append(berreman.transmittance_eps(eps, c["d"], c["lam"], c["kx"], c["ky"], c["pol"],
+                                              c["ana"], c["n_in"], c["n_out"]))
+    return np.array(out)
+
+
+# ------------------------------------------------------------------------------------------
+# the material
+
+
+def test_two_v_against_the_tangent_formula_and_limits():
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        a, b, g = _random_biaxial(rng, big=True)
+        m = tsjax.BiaxialMaterial(a, b, g)
+        tan2 = (1 / a**2 - 1 / b**2) / (1 / b**2 - 1 / g**2)
+        expected = 2 * np.rad2deg(np.arctan(np.sqrt(tan2)))
+        np.testing.assert_allclose(float(m.two_v_deg(589.3)), expected, rtol=1e-12)
+        assert m.optic_sign == ("+" if expected < 90 else "-")
+        np.testing.assert_allclose(float(m.acute_two_v_deg()), min(expected, 180 - expected),
+                                   rtol=1e-12)
+    assert float(tsjax.BiaxialMaterial(1.5, 1.5, 1.6).two_v_deg()) == 0.0
+    assert float(tsjax.BiaxialMaterial(1.5, 1.6, 1.6).two_v_deg()) == 180.0
+    assert tsjax.BiaxialMaterial(1.5, 1.5, 1.6).optic_sign == "+"
+    assert tsjax.BiaxialMaterial(1.5, 1.6, 1.6).optic_sign == "-"
+
+
+def test_two_v_keeps_its_digits_for_tiny_birefringence():
+    """A 2V of 1e-4° from indices that differ by 1e-12: the factored form does not lose
+    it (cos² V_z written naively would be 1 − 1e-13 and lose 3 digits)."""
+    b = 1.6
+    a = b - 1e-12
+    g = b + 1e-3
+    m = tsjax.BiaxialMaterial(a, b, g)
+    tan_v = (g / a) * np.sqrt((b - a) * (b + a) / ((g - b) * (g + b)))
+    np.testing.assert_allclose(float(m.two_v_deg()), 2 * np.rad2deg(np.arctan(tan_v)),
+                               rtol=1e-9)
+
+
+def test_dispersion_laws_and_the_two_v_dispersion():
+    m = tsjax.BiaxialMaterial(n_alpha=tsjax.Cauchy((1.55, 0.004)),
+                              n_beta=tsjax.Cauchy((1.58, 0.005)),
+                              n_gamma=lambda lam: 1.63 + 0 * lam, name="x", source="test",
+                              valid_range_nm=(400.0, 700.0))
+    v = m.two_v_deg(np.array([450.0, 650.0]))
+    assert v.shape == (2,) and np.all(np.isfinite(v)) and v[0] != v[1]
+    assert m.name == "x" and m.source == "test" and m.valid_range_nm == (400.0, 700.0)
+
+
+def test_unordered_indices_raise_naming_the_argument():
+    with pytest.raises(ValueError, match="n_beta must be >= n_alpha"):
+        tsjax.BiaxialMaterial(1.6, 1.5, 1.7)
+    with pytest.raises(ValueError, match="n_gamma must be >= n_beta"):
+        tsjax.BiaxialMaterial(1.5, 1.7, 1.6)
+    with pytest.raises(ValueError, match="n_gamma"):
+        tsjax.BiaxialMaterial(1.5, 1.5, 0.5)
+    with pytest.raises(ValueError, match="n_alpha must be finite"):
+        tsjax.BiaxialMaterial(float("nan"), 1.5, 1.6)
+
+
+# ------------------------------------------------------------------------------------------
+# the plate's orientation
+
+
+def test_orientation_validation():
+    m = tsjax.BiaxialMaterial(1.5, 1.55, 1.6)
+    tsjax.Plate(m, 30.0)  # the identity
+    tsjax.Plate(m, 30.0, orientation=np.asarray(euler_rotation(0.1, 0.2, 0.3)))
+    with pytest.raises(ValueError, match="orientation must be a 3 × 3"):
+        tsjax.Plate(m, 30.0, orientation=np.eye(2))
+    with pytest.raises(ValueError, match="orientation must be orthonormal"):
+        tsjax.Plate(m, 30.0, orientation=np.diag([1.0, 1.0, 1.1]))
+    with pytest.raises(ValueError, match="orientation must be a proper rotation"):
+        tsjax.Plate(m, 30.0, orientation=np.diag([1.0, 1.0, -1.0]))
+    with pytest.raises(ValueError, match="orientation must be finite"):
+        tsjax.Plate(m, 30.0, orientation=np.full((3, 3), np.nan))
+    with pytest.raises(ValueError, match="tilt_deg: a biaxial plate is oriented"):
+        tsjax.Plate(m, 30.0, tilt_deg=10.0)
+    with pytest.raises(ValueError, match="orientation is for a BiaxialMaterial"):
+        tsjax.Plate(tsjax.mineral("quartz"), 30.0, orientation=np.eye(3))
+    with pytest.raises(ValueError, match="rotation: a uniaxial plate"):
+        tsjax.Plate(tsjax.mineral("quartz"), 30.0).rotation()
+    with pytest.raises(ValueError, match="axis: a biaxial plate"):
+        tsjax.Plate(m, 30.0).axis()
+
+
+def test_stage_turns_the_indicatrix_about_z():
+    r = np.asarray(euler_rotation(0.4, 0.9, -0.3))
+    plate = tsjax.Plate(tsjax.BiaxialMaterial(1.5, 1.55, 1.6), 30.0, orientation=r)
+    t = np.deg2rad(30.0)
+    rz = np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]])
+    np.testing.assert_allclose(plate.rotation(30.0), rz @ r, atol=1e-15)
+
+
+# ------------------------------------------------------------------------------------------
+# plane waves against the independent solver
+
+
+def test_matches_the_6x6_reference_in_float64():
+    rng = np.random.default_rng(1)
+    cases = [_random_case(rng) for _ in range(200)]
+    worst = np.max(np.abs(_tsjax_t(cases) - _reference_t(cases)))
+    assert worst < 1e-10, worst
+
+
+def test_matches_the_6x6_reference_for_strong_birefringence():
+    rng = np.random.default_rng(2)
+    cases = []
+    for _ in range(100):
+        c = _random_case(rng)
+        c["n"] = _random_biaxial(rng, big=True)
+        k = np.hypot(c["kx"], c["ky"])
+        scale = min(1.0, 0.97 * min(c["n_in"], c["n_out"], c["n"][0]) / max(k, 1e-300))
+        c["kx"], c["ky"] = c["kx"] * scale, c["ky"] * scale
+        cases.append(c)
+    assert np.max(np.abs(_tsjax_t(cases) - _reference_t(cases))) < 1e-10
+
+
+def test_float32_matches_the_reference():
+    rng = np.random.default_rng(3)
+    cases = [_random_case(rng) for _ in range(200)]
+    t32 = _tsjax_t(cases, jnp.float32)
+    assert t32.dtype == np.float32
+    err = np.max(np.abs(t32 - _reference_t(cases)))
+    assert err < F32_ATOL, err
+
+
+def test_float32_is_float32():
+    c = _random_case(np.random.default_rng(4))
+    f = lambda v: jnp.asarray(v, jnp.float32)
+    t = tsjax.plane_wave_transmittance(_plate(c, jnp.float32), f(550.0), f(0.1), f(0.2))
+    assert t.dtype == jnp.float32
+    # the default orientation adapts to float32 inputs
+    plate = cast(tsjax.Plate(tsjax.BiaxialMaterial(1.5, 1.55, 1.6), 30.0), jnp.float32)
+    assert tsjax.plane_wave_transmittance(plate, f(550.0), f(0.1)).dtype == jnp.float32
+
+
+def test_phase_difference_keeps_float32_accuracy_for_thick_plates():
+    """kz_slow − kz_fast in float32 against float64: its error is ~ε·(n_γ² − n_α²), not
+    ~ε·n (the difference of the two computed roots): a 1 mm plate's retardation phase
+    stays within ~5e-4 rad at 550 nm."""
+    rng = np.random.default_rng(5)
+    cases = [_random_case(rng) for _ in range(100)]
+    args = [np.array([c["n"][i] for c in cases]) for i in range(3)] + [
+        np.stack([c[f] for c in cases]) for f in ("r", "kx", "ky")]
+    f = jax.jit(biaxial_kz)
+    args = [np.asarray(a, np.float32) for a in args]  # the reference sees the same inputs
+    _, d64, _ = f(*(jnp.asarray(a, jnp.float64) for a in args))
+    _, d32, _ = f(*(jnp.asarray(a) for a in args))
+    err = np.abs(np.asarray(d32, np.float64) - np.asarray(d64))
+    spread = np.asarray(args[2], np.float64) ** 2 - np.asarray(args[0], np.float64) ** 2
+    assert np.all(err <= 4 * np.finfo(np.float32).eps * spread), np.max(err / spread)
+    assert np.max(2 * np.pi * 1000e3 / 550.0 * err) < 5e-4
+
+
+# ------------------------------------------------------------------------------------------
+# the uniaxial limit
+
+
+def _uniaxial_as_biaxial(n_o, n_e, tilt_deg, azimuth_deg):
+    """The same crystal as a BiaxialMaterial: positive with Z along the optic axis,
+    negative with X along it."""
+    t, a = np.deg2rad(tilt_deg), np.deg2rad(azimuth_deg)
+    c = np.array([np.sin(t) * np.cos(a), np.sin(t) * np.sin(a), np.cos(t)])
+    u = np.cross(c, [0.3, -0.5, 0.8])
+    u /= np.linalg.norm(u)
+    w = np.cross(c, u)
+    if n_e >= n_o:
+        return tsjax.BiaxialMaterial(n_o, n_o, n_e), np.stack([u, w, c], axis=1)
+    return tsjax.BiaxialMaterial(n_e, n_o, n_o), np.stack([c, u, w], axis=1)
+
+
+@pytest.mark.parametrize("model", ["fresnel", "projection"])
+def test_uniaxial_limit_is_todays_result(model):
+    """n_α = n_β (positive, axis Z) and n_β = n_γ (negative, axis X) give today's uniaxial
+    transmittances and Jones matrices to 1e-12. The lossless projection model projects on
+    the fast wave's vibration direction, which is the o wave's only for a positive
+    crystal: for a negative one it agrees along the normal only (and differs by
+    O(Δn K²) off it)."""
+    rng = np.random.default_rng(6)
+    a = lambda v: jnp.asarray(v, jnp.float64)
+    for sign in (1, -1):
+        for _ in range(15):
+            n_o = rng.uniform(1.45, 1.8)
+            n_e = n_o + sign * rng.uniform(0.001, 0.2)
+            tilt, az = rng.uniform(0, 180), rng.uniform(-180, 180)
+            d = rng.uniform(1, 60)
+            m, r = _uniaxial_as_biaxial(n_o, n_e, tilt, az)
+            assert np.linalg.det(r) > 0
+            uni = tsjax.Plate(tsjax.UniaxialMaterial(a(n_o), a(n_e)), a(d), a(tilt), a(az))
+            bi = tsjax.Plate(m, a(d), orientation=r)
+            oblique = model == "fresnel" or sign > 0
+            k = rng.uniform(0, 0.9) * min(n_o, n_e, 1.3) if oblique else 0.0
+            phi = rng.uniform(0, 2 * np.pi)
+            kw = dict(kx=a(k * np.cos(phi)), ky=a(k * np.sin(phi)), n_in=a(1.3),
+                      n_out=a(1.5), model=model)
+            pa = dict(polarizer_deg=a(rng.uniform(0, 180)), analyzer_deg=a(rng.uniform(0, 180)))
+            np.testing.assert_allclose(_T(bi, a(LAMBDAS), **kw, **pa),
+                                       _T(uni, a(LAMBDAS), **kw, **pa), atol=1e-12)
+            # the Jones matrices agree as power transmittances of every input
+            jb, ju = (_J(p, a(550.0), **kw) for p in (bi, uni))
+            np.testing.assert_allclose(np.abs(jb) ** 2, np.abs(ju) ** 2, atol=1e-12)
+
+
+# ------------------------------------------------------------------------------------------
+# the optic axes
+
+
+def _optic_axes(n, r):
+    """The two optic axes in the specimen frame: ±V_z from Z in the X–Z plane."""
+    v = np.deg2rad(float(tsjax.BiaxialMaterial(*n).two_v_deg())) / 2
+    return [r @ np.array([s * np.sin(v), 0.0, np.cos(v)]) for s in (1, -1)]
+
+
+def test_the_two_kz_meet_along_the_optic_axes():
+    """Along an optic axis the wave normal's index is n_β for both waves: the wave vector
+    n_β ô has K = n_β (ô_x, ô_y), and there the two forward kz are equal (= n_β ô_z);
+    a little away they part linearly (a conical point), as the reference's do."""
+    rng = np.random.default_rng(7)
+    found = 0
+    while found < 20:
+        n = _random_biaxial(rng)
+        r = np.asarray(euler_rotation(*rng.uniform(-np.pi, np.pi, 3)))
+        for o in _optic_axes(n, r):
+            o = o if o[2] > 0 else -o
+            kx, ky = n[1] * o[0], n[1] * o[1]
+            if np.hypot(kx, ky) > 0.95 * n[0]:
+                continue
+            found += 1
+            kz0, dkz, _ = biaxial_kz(*map(jnp.asarray, (*n, r, kx, ky)))
+            assert abs(float(dkz)) < 1e-12
+            np.testing.assert_allclose(float(kz0), n[1] * o[2], atol=1e-12)
+            ref = berreman.crystal_kz(r @ np.diag(n**2) @ r.T, kx, ky)
+            assert ref[1] - ref[0] < 1e-6  # the eigensolver's own limit at a double root
+            for h in (1e-6, 1e-4):
+                _, d_off, _ = biaxial_kz(*map(jnp.asarray, (*n, r, kx + h, ky)))
+                ref = berreman.crystal_kz(r @ np.diag(n**2) @ r.T, kx + h, ky)
+                np.testing.assert_allclose(float(d_off), ref[1] - ref[0], rtol=1e-4,
+                                           atol=1e-12)
+                assert float(d_off) > 0
+
+
+def test_gradients_are_finite_along_an_optic_axis():
+    """Exactly on the axis, and next to it, the gradients with respect to the indices,
+    the orientation's Euler angles and kx are finite, in float64 and float32; off the
+    axis they match central differences."""
+    n = np.array([1.56, 1.59, 1.60])
+    angles = np.array([0.3, 0.5, -0.2])
+    r = np.asarray(euler_rotation(*angles))
+    o = _optic_axes(n, r)[1]
+    o = o if o[2] > 0 else -o
+    k_axis = n[1] * o[:2]
+
+    def t(params, kx, ky):
+        a, b, g, p1, th, p2 = params
+        plate = tsjax.Plate(tsjax.BiaxialMaterial(a, b, g), 30.0,
+                            orientation=euler_rotation(p1, th, p2))
+        return tsjax.plane_wave_transmittance(plate, 550.0, kx, ky, 10.0, 80.0, 1.52, 1.54)
+
+    value_and_grad = jax.jit(jax.value_and_grad(t, argnums=(0, 1)))
+    for dtype in (jnp.float64, jnp.float32):
+        params = jnp.asarray(np.concatenate([n, angles]), dtype)
+        for offset in (0.0, 1e-9, 1e-5):
+            kx, ky = (jnp.asarray(v, dtype) for v in (k_axis[0] + offset, k_axis[1]))
+            value, (g_p, g_k) = value_and_grad(params, kx, ky)
+            assert np.isfinite(value) and np.all(np.isfinite(g_p)) and np.isfinite(g_k), (
+                dtype, offset)
+    # off the axis: central differences (float64)
+    params = np.concatenate([n, angles])
+    kx, ky = k_axis[0] + 0.02, k_axis[1] - 0.01
+    _, (g_p, g_k) = value_and_grad(jnp.asarray(params), jnp.asarray(kx), jnp.asarray(ky))
+    h = 1e-6
+    steps = np.concatenate([np.eye(7), -np.eye(7)]) * h
+    vals = jax.jit(jax.vmap(t, in_axes=(0, 0, None)))(
+        jnp.asarray(params + steps[:, :6]), jnp.asarray(kx + steps[:, 6]), jnp.asarray(ky))
+    fd = (vals[:7] - vals[7:]) / (2 * h)
+    np.testing.assert_allclose(np.append(g_p, g_k), fd, rtol=1e-5, atol=1e-7)
+
+
+def test_along_the_optic_axis_the_plate_is_isotropic():
+    """Looking along an optic axis (K on it), crossed polars are dark at every
+    polariser angle (up to the Fresnel faces' small p/s difference: zero with the
+    lossless projection)."""
+    n = np.array([1.55, 1.58, 1.60])
+    r = np.asarray(euler_rotation(0.2, 0.6, 0.9))
+    o = _optic_axes(n, r)[0]
+    o = o if o[2] > 0 else -o
+    kx, ky = n[1] * o[0], n[1] * o[1]
+    plate = tsjax.Plate(tsjax.BiaxialMaterial(*n), 200.0, orientation=r)
+    pol = np.linspace(0, 180, 7)
+    t = tsjax.plane_wave_transmittance(plate, 550.0, kx, ky, pol, pol + 90, model="projection")
+    assert np.max(np.abs(t)) < 1e-15
+
+
+# ------------------------------------------------------------------------------------------
+# closed forms
+
+
+@pytest.mark.parametrize("normal", ["X", "Y", "Z"])
+def test_normal_incidence_closed_form(normal):
+    """Crossed polars along the normal: T = sin²2ψ sin²(πΓ/λ), Γ = d (n₂ − n₁) from the
+    indicatrix section normal to the plate: Z normal (n_α, n_β), Y (n_α, n_γ), X (n_β,
+    n_γ); ψ the azimuth of a vibration direction."""
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        a, b, g = _random_biaxial(rng, big=True)
+        psi = rng.uniform(-np.pi, np.pi)
+        d = rng.uniform(1, 60)
+        cp, sp = np.cos(psi), np.sin(psi)
+        u, w = np.array([cp, sp, 0.0]), np.array([-sp, cp, 0.0])
+        zn = np.array([0.0, 0.0, 1.0])
+        r, pair = {"Z": (np.stack([u, w, zn], 1), (a, b)),
+                   "Y": (np.stack([u, -zn, w], 1), (a, g)),
+                   "X": (np.stack([zn, u, w], 1), (b, g))}[normal]
+        plate = tsjax.Plate(tsjax.BiaxialMaterial(a, b, g), d, orientation=r)
+        t = tsjax.plane_wave_transmittance(plate, LAMBDAS, model="projection")
+        gamma = d * 1e3 * (pair[1] - pair[0])
+        np.testing.assert_allclose(t, np.sin(2 * psi) ** 2 * np.sin(np.pi * gamma / LAMBDAS) ** 2,
+                                   atol=1e-12)
+
+
+@pytest.mark.parametrize("model", ["fresnel", "projection"])
+def test_parallel_plus_crossed_is_the_total_transmitted(model):
+    """No absorption: with the analyser at θ and at θ + 90° the two transmittances add to
+    the power the plate transmits (1 for the lossless projection; the Jones matrix's
+    |J e|² with the Fresnel faces), whatever θ."""
+    rng = np.random.default_rng(9)
+    a = lambda v: jnp.asarray(v, jnp.float64)
+    for _ in range(20):
+        c = _random_case(rng)
+        plate = _plate(c)
+        kw = dict(kx=a(c["kx"]), ky=a(c["ky"]), n_in=a(c["n_in"]), n_out=a(c["n_out"]),
+                  model=model)
+        pol = a(np.rad2deg(c["pol"]))
+        theta = np.array([0.0, 17.0, 45.0, 101.0])
+        total = (_T(plate, a(c["lam"]), polarizer_deg=pol, analyzer_deg=a(theta), **kw)
+                 + _T(plate, a(c["lam"]), polarizer_deg=pol, analyzer_deg=a(theta + 90), **kw))
+        j = _J(plate, a(c["lam"]), **kw)
+        beta = np.arctan2(c["ky"], c["kx"]) if np.hypot(c["kx"], c["ky"]) > 0 else 0.0
+        e = np.array([np.cos(c["pol"] - beta), np.sin(c["pol"] - beta)])
+        expected = np.sum(np.abs(np.asarray(j) @ e) ** 2)
+        np.testing.assert_allclose(total, expected, atol=1e-12)
+        if model == "projection":
+            np.testing.assert_allclose(total, 1.0, atol=1e-12)
+        else:
+            assert np.all(total <= 1 + 1e-12)
