@@ -11,6 +11,7 @@ from helpers import cast
 
 import tsjax
 from tsjax.optics._biaxial import biaxial_kz, euler_rotation
+from tsjax.rendering._sampler import Rays
 
 LAMBDAS = np.array([400.0, 486.1, 550.0, 589.3, 656.3, 760.0])
 _T = eqx.filter_jit(tsjax.plane_wave_transmittance)
@@ -410,3 +411,99 @@ def test_parallel_plus_crossed_is_the_total_transmitted(model):
             np.testing.assert_allclose(total, 1.0, atol=1e-12)
         else:
             assert np.all(total <= 1 + 1e-12)
+
+
+# ------------------------------------------------------------------------------------------
+# the microscope
+
+
+def _acute_bisectrix_negative():
+    """A muscovite-like crystal with X normal to the section, Z along x (the optic axes in
+    the x–z plane)."""
+    mica = tsjax.BiaxialMaterial(1.560, 1.594, 1.599)
+    return mica, np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+
+
+@pytest.mark.parametrize("mode", ["orthoscopic", "conoscopic"])
+def test_microscope_uniaxial_limit_with_mounting_stage_and_accessory(mode):
+    """The whole microscope — mounted section, stage turned, gypsum plate — gives today's
+    uniaxial result for a uniaxial crystal written as biaxial (both signs), to 1e-12."""
+    rng = np.random.default_rng(10)
+    lam = jnp.asarray(rng.uniform(400, 700, 16))
+    k = rng.uniform(0, 0.8, 16)
+    phi = rng.uniform(0, 2 * np.pi, 16)
+    kx, ky = jnp.asarray(k * np.cos(phi)), jnp.asarray(k * np.sin(phi))
+    f = eqx.filter_jit(tsjax.wave_transmittance)
+    for n_o, n_e in ((1.544, 1.553), (1.658, 1.486)):
+        tilt, az = rng.uniform(0, 180), rng.uniform(-180, 180)
+        m, r = _uniaxial_as_biaxial(n_o, n_e, tilt, az)
+        scopes = [tsjax.Microscope(p, mode=mode, stage_deg=33.0, polarizer_deg=5.0,
+                                   analyzer_deg=97.0, accessory="gypsum", na=0.85)
+                  for p in (tsjax.Plate(tsjax.UniaxialMaterial(n_o, n_e), 30.0, tilt, az),
+                            tsjax.Plate(m, 30.0, orientation=r))]
+        t_uni, t_bi = (f(s, lam, kx, ky) for s in scopes)
+        np.testing.assert_allclose(t_bi, t_uni, atol=1e-12)
+
+
+def test_microscope_bare_plate_is_the_plane_wave_transmittance_with_the_stage_turned():
+    r = np.asarray(euler_rotation(0.4, 0.7, 0.3))
+    plate = tsjax.Plate(tsjax.BiaxialMaterial(1.55, 1.58, 1.60), 30.0, orientation=r)
+    turned = tsjax.Plate(plate.material, 30.0, orientation=np.asarray(plate.rotation(20.0)))
+    lam = jnp.asarray([450.0, 550.0, 650.0])
+    kx, ky = jnp.asarray([0.1, 0.0, -0.3]), jnp.asarray([0.2, 0.0, 0.05])
+    for mode in ("orthoscopic", "conoscopic"):
+        scope = tsjax.Microscope(plate, mode=mode, mounting=None, stage_deg=20.0, n_in=1.3,
+                                 n_out=1.4)
+        k = (kx, ky) if mode == "conoscopic" else (0.0, 0.0)
+        np.testing.assert_allclose(
+            tsjax.wave_transmittance(scope, lam, kx, ky),
+            tsjax.plane_wave_transmittance(turned, lam, *k, 0.0, 90.0, 1.3, 1.4), atol=1e-13)
+
+
+def test_orthoscopic_render_is_the_normal_incidence_closed_form():
+    """A Z-normal section between crossed polars, rendered (float32): T = sin²2ψ
+    sin²(π d (n_β − n_α)/λ) at every pixel, the stage adding to ψ."""
+    a, b, g, d, psi = 1.55, 1.57, 1.60, 20.0, 10.0
+    t = np.deg2rad(psi)
+    r = np.array([[np.cos(t), -np.sin(t), 0.0], [np.sin(t), np.cos(t), 0.0], [0.0, 0.0, 1.0]])
+    plate = tsjax.Plate(tsjax.BiaxialMaterial(a, b, g), d, orientation=r)
+    lines = [450.0, 550.0, 650.0]
+    img = tsjax.render(tsjax.Microscope(plate, stage_deg=15.0, model="projection",
+                                        mounting=None), shape=(2, 3), sampler="quadrature",
+                       wavelengths_nm=lines)
+    expected = np.sin(2 * np.deg2rad(psi + 15.0)) ** 2 * np.sin(
+        np.pi * d * 1e3 * (b - a) / np.array(lines)) ** 2
+    np.testing.assert_allclose(img.spectrum, np.broadcast_to(expected, (2, 3, 3)), atol=2e-5)
+
+
+def test_melatopes_sit_at_mallards_sin_e():
+    """The acute-bisectrix figure at stage 45°: along the axial plane's trace (the image's
+    u = v diagonal) the white-light intensity vanishes at the melatopes, at
+    sin E = n_β sin V (E in air; K = sin E, u = K / NA); and there the two waves' phase
+    difference through the tracer is zero."""
+    mica, r = _acute_bisectrix_negative()
+    v = np.deg2rad(180.0 - float(mica.two_v_deg(589.3))) / 2
+    plate = tsjax.Plate(mica, 30.0, orientation=r)
+    na, n = 0.85, 101
+    scope = tsjax.Microscope(plate, mode="conoscopic", na=na, stage_deg=45.0, mounting=None)
+    img = tsjax.render(scope, shape=(n, n), sampler="quadrature", wavelength_bins=10)
+    white = np.asarray(img.spectrum).sum(-1)
+    rows = np.arange(n)
+    diagonal = white[rows, n - 1 - rows]  # pixel centres with u = v
+    u = (2 * (n - 1 - rows) + 1 - n) / n
+    rho = np.sqrt(2) * u * na  # |K| along the diagonal, signed
+    for side in (1, -1):
+        i = np.argmin(np.where(side * rho > 0.2, diagonal, np.inf))
+        y0, y1, y2 = diagonal[i - 1:i + 2]
+        step = rho[i + 1] - rho[i]
+        found = rho[i] + step * 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
+        expected = side * float(mica.n_beta(589.3)) * np.sin(v)
+        assert abs(found - expected) < 0.25 * abs(step), (found, expected, step)
+    # the tracer's two waves are degenerate exactly there (float64)
+    k = float(mica.n_beta(550.0)) * np.sin(v) / np.sqrt(2)
+    lam = jnp.asarray([550.0, 550.0])
+    kx = ky = jnp.asarray([k, k + 0.01])
+    paths = scope.tracer().paths(jnp.zeros(2), jnp.zeros(2), kx, ky,
+                                 Rays(*(jnp.zeros(2),) * 6, lam),
+                                 jnp.ones(2, bool))
+    assert abs(float(paths.phase[0, 1])) < 1e-12 < abs(float(paths.phase[1, 1]))

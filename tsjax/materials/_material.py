@@ -13,7 +13,8 @@ import numpy as np
 from .._checks import as_float_array, check_finite
 from ._dispersion import Constant, Dispersion
 
-__all__ = ["UniaxialMaterial", "BiaxialMaterial", "IsotropicMaterial", "two_v_z_rad"]
+__all__ = ["UniaxialMaterial", "BiaxialMaterial", "IsotropicMaterial", "two_v_z_rad",
+           "index_laws"]
 
 
 def _as_dispersion(value) -> Dispersion | Callable:
@@ -172,3 +173,13 @@ class IsotropicMaterial(eqx.Module):
 
     def __check_init__(self):
         _check_index("n", self.n)
+
+
+def index_laws(material) -> tuple:
+    """The index formulas of a crystal: ``(n_o, n_e)`` of a `UniaxialMaterial`,
+    ``(n_alpha, n_beta, n_gamma)`` of a `BiaxialMaterial`, ``(n,)`` of an isotropic one."""
+    if isinstance(material, BiaxialMaterial):
+        return (material.n_alpha, material.n_beta, material.n_gamma)
+    if isinstance(material, IsotropicMaterial):
+        return (material.n,)
+    return (material.n_o, material.n_e)

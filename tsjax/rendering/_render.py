@@ -18,7 +18,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..colour import _cie as _colour
-from ..materials._material import UniaxialMaterial
+from ..materials._material import BiaxialMaterial, UniaxialMaterial
 from ..scene._microscope import Microscope
 from ._image import Image
 from ._interference_map import IntensityMap, InterferenceMap, PaperMap
@@ -329,7 +329,7 @@ def _warn_valid_ranges(microscope, lo_nm: float, hi_nm: float) -> None:
     """Warn (once per material name) where the rendered ``lo_nm``–``hi_nm`` leaves a
     material's ``valid_range_nm``."""
     for m in _materials(microscope):
-        if not isinstance(m, UniaxialMaterial) or m.name in _WARNED:
+        if not isinstance(m, (UniaxialMaterial, BiaxialMaterial)) or m.name in _WARNED:
             continue
         a, b = (float(v) for v in m.valid_range_nm)
         if a == b:  # indices at one wavelength, no dispersion

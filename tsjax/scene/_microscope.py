@@ -11,13 +11,15 @@ import numpy as np
 
 from .._checks import as_float_array, check_finite
 from ..colour._cie import SPECTRAL_RANGE_NM
+from ..materials._material import index_laws
+from ..optics._biaxial_slab import biaxial_normal_incidence_vectors, biaxial_slab_vectors
 from ..optics._jones import Paths, coherent_intensity
 from ..optics._modes import optic_axis
 from ..optics._oblique import oblique_slab_vectors
 from ..optics._slab import check_model, normal_incidence_vectors, slab_vectors
 from ._accessory import Accessory, as_accessory, through_accessory
 from ._mounting import Mounting, as_mounting, face_factors, normal_incidence_factor
-from ._specimen import Specimen
+from ._specimen import BiaxialLocal, Specimen, stage_turned
 
 __all__ = ["Microscope", "MODES", "CONOSCOPES", "Tracer", "WaveTracer",
            "NormalIncidenceTracer", "wave_transmittance"]
@@ -164,7 +166,7 @@ class Microscope(eqx.Module):
             lam = np.linspace(*SPECTRAL_RANGE_NM, 81)
             layers = () if self.mounting is None else self.mounting.layers()
             n_min = min([float(self.n_in), float(self.n_out)] + [
-                float(np.min(f(lam))) for m in self.specimen.materials() for f in (m.n_o, m.n_e)
+                float(np.min(f(lam))) for m in self.specimen.materials() for f in index_laws(m)
             ] + [float(np.min(layer.n(lam))) for layer in layers])
             if self.mode == "conoscopic":
                 name, k = "na", float(self.na)
@@ -289,7 +291,9 @@ class WaveTracer(Tracer):
         m = self.microscope
         lam = rays.wavelength_nm
         local = m.specimen.local(x_um, y_um, lam)
-        n_min = jnp.minimum(jnp.minimum(local.n_o, local.n_e), jnp.minimum(m.n_in, m.n_out))
+        biaxial = isinstance(local, BiaxialLocal)  # static: the physics is chosen here
+        n_crystal = local.n_alpha if biaxial else jnp.minimum(local.n_o, local.n_e)
+        n_min = jnp.minimum(n_crystal, jnp.minimum(m.n_in, m.n_out))
         layers = None
         if m.mounting is not None and m.model != "projection":
             # the mounting's faces are solved too: a wave evanescent in its glass or balsam
@@ -302,8 +306,12 @@ class WaveTracer(Tracer):
         inside = inside & (kx * kx + ky * ky < n_min * n_min)
         kx, ky = jnp.where(inside, kx, 0), jnp.where(inside, ky, 0)
         b = lambda v: jnp.broadcast_to(v, lam.shape)
-        tilt, azimuth = _orientation(local, m.stage_deg)
         polarizer = jnp.deg2rad(m.polarizer_deg)
+        if biaxial:
+            w_o, w_e, kz_o, dkz = _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b)
+            dark = lambda w: (jnp.where(inside, w[0], 0), jnp.where(inside, w[1], 0))
+            return _specimen_paths(dark(w_o), dark(w_e), kz_o, dkz, local.thickness_um, lam, m)
+        tilt, azimuth = _orientation(local, m.stage_deg)
         if m.model == "projection":
             w_o, w_e, kz_o, dkz = slab_vectors(
                 b(local.n_o), b(local.n_e), optic_axis(b(tilt), b(azimuth)), kx, ky,
@@ -325,6 +333,24 @@ class WaveTracer(Tracer):
         return _specimen_paths(dark(w_o), dark(w_e), kz_o, dkz, local.thickness_um, lam, m)
 
 
+def _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b):
+    """A biaxial crystal's two paths in the pupil (`biaxial_slab_vectors`), the stage
+    turning its indicatrix, with the mounting's faces when it has one."""
+    r = stage_turned(local.orientation, m.stage_deg)
+    indices = (local.n_alpha, local.n_beta, local.n_gamma)
+    if m.model == "projection":
+        return biaxial_slab_vectors(*(b(n) for n in indices), r, kx, ky, b(polarizer),
+                                    b(m.n_in), b(m.n_out), m.model)
+    if m.mounting is None:
+        n_in, n_out, pre, post, factor = m.n_in, m.n_out, (1.0, 1.0), (1.0, 1.0), None
+    else:
+        n_in, pre, post, factor = face_factors(m.mounting, lam, kx, ky, m.n_in, m.n_out,
+                                               layers)
+        n_out = n_in
+    return biaxial_slab_vectors(*indices, r, kx, ky, polarizer, n_in, n_out, m.model, pre,
+                                post, factor)
+
+
 class NormalIncidenceTracer(Tracer):
     """Orthoscopy: every ray travels along the normal, so the closed normal-incidence form
     of the slab applies (`normal_incidence_vectors`). For a single crystal the orientation
@@ -338,13 +364,19 @@ class NormalIncidenceTracer(Tracer):
         m = self.microscope
         lam = rays.wavelength_nm
         local = m.specimen.local(x_um, y_um, lam)
-        tilt, azimuth = _orientation(local, m.stage_deg)
-        axis = optic_axis(tilt, azimuth)
         if m.mounting is None or m.model == "projection":
             n_in, n_out, factor = m.n_in, m.n_out, 1.0
         else:
             n_side, factor = normal_incidence_factor(m.mounting, lam, m.n_in, m.n_out)
             n_in = n_out = n_side
+        if isinstance(local, BiaxialLocal):  # static: the indicatrix section normal to z
+            r = stage_turned(local.orientation, m.stage_deg)
+            w_o, w_e, kz_o, dkz = biaxial_normal_incidence_vectors(
+                local.n_alpha, local.n_beta, local.n_gamma, r, jnp.deg2rad(m.polarizer_deg),
+                n_in, n_out, m.model, factor)
+            return _specimen_paths(w_o, w_e, kz_o, dkz, local.thickness_um, lam, m)
+        tilt, azimuth = _orientation(local, m.stage_deg)
+        axis = optic_axis(tilt, azimuth)
         w_o, w_e, kz_o, dkz = normal_incidence_vectors(
             local.n_o, local.n_e, axis, azimuth, jnp.deg2rad(m.polarizer_deg), n_in, n_out,
             m.model, factor,
