@@ -493,7 +493,7 @@ def test_melatopes_sit_at_mallards_sin_e():
     u = (2 * (n - 1 - rows) + 1 - n) / n
     rho = np.sqrt(2) * u * na  # |K| along the diagonal, signed
     for side in (1, -1):
-        i = np.argmin(np.where(side * rho > 0.2, diagonal, np.inf))
+        i = np.argmin(np.where((side * rho > 0.2) & (np.abs(rho) < 0.95 * na), diagonal, np.inf))
         y0, y1, y2 = diagonal[i - 1:i + 2]
         step = rho[i + 1] - rho[i]
         found = rho[i] + step * 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)

@@ -22,6 +22,7 @@ __all__ = ["biaxial_jones_terms", "biaxial_slab_vectors", "biaxial_normal_incide
 
 
 def _isotropic_modeset(n, kx, ky):
+    n = jnp.broadcast_to(n, jnp.broadcast_shapes(*(jnp.shape(v) for v in (n, kx, ky))))
     kz = isotropic_kz(n, kx, ky)
     return ModeSet(*isotropic_modes(n, kx, ky, kz), *isotropic_modes(n, kx, ky, -kz)), kz
 
