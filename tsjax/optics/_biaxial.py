@@ -68,9 +68,18 @@ def principal_differences(n_alpha, n_beta, n_gamma):
             (n_gamma - n_beta) * (n_gamma + n_beta))
 
 
+def entries(r):
+    """A rotation as nested tuples ``r[j][i]`` of arrays (an array (..., 3, 3), or nested
+    tuples already)."""
+    if isinstance(r, tuple):
+        return r
+    return tuple(tuple(r[..., j, i] for i in range(3)) for j in range(3))
+
+
 def _principal(r, kx, ky, kz):
     """Components ``(k₁, k₂, k₃)`` of ``(kx, ky, kz)`` along the columns of ``r``."""
-    return tuple(r[..., 0, i] * kx + r[..., 1, i] * ky + r[..., 2, i] * kz for i in range(3))
+    r = entries(r)
+    return tuple(r[0][i] * kx + r[1][i] * ky + r[2][i] * kz for i in range(3))
 
 
 def _q_roots(k1, k2, k3, eb, d1, d3):
@@ -120,7 +129,7 @@ def _sheet_u(r, kx, ky, kzb_signed, eb, d1, d3, outer):
     """``u`` of the sheet ``outer`` (a boolean array: the outer sheet, else the inner) for
     the wave ``kz = kzb_signed + u``."""
     c = _principal(r, kx, ky, kzb_signed)  # k at u = 0
-    r3 = (r[..., 2, 0], r[..., 2, 1], r[..., 2, 2])
+    r3 = entries(r)[2]
     # the guess: q at k(0), then 2σ kz_β u + u² = q solved for u without cancellation
     q0_in, q0_out, _ = _q_roots(*c, eb, d1, d3)
     q0 = jnp.where(outer, q0_out, q0_in)

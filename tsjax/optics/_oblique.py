@@ -42,7 +42,7 @@ import jax.numpy as jnp
 
 from ._modes import safe_sqrt
 
-__all__ = ["oblique_slab_vectors"]
+__all__ = ["oblique_slab_vectors", "oblique_faces"]
 
 
 def _solve2(m00, m01, m10, m11, r0, r1):
@@ -116,6 +116,19 @@ def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
     o_b, e_b = pick(-kz_o, (o_mode(-kz_o), e_mode(kz_eb)),
                     ((zero, one, kz_o, zero), (-kz_o, zero, zero, no2)))
 
+    w_o, w_e = oblique_faces(o_f, e_f, o_b, e_b, k2, cb, sb, polarizer_rad, n_in, n_out, pre,
+                             post, factor)
+    return w_o, w_e, kz_o, dkz
+
+
+def oblique_faces(o_f, e_f, o_b, e_b, k2, cb, sb, polarizer_rad, n_in, n_out,
+                  pre=(1.0, 1.0), post=(1.0, 1.0), factor=None):
+    """Both faces of a slab in closed form, in the frame of the plane of incidence: from
+    the tangential fields ``(E_x, E_y, H_x, H_y)`` (unnormalised: a mode's scale cancels)
+    of the crystal's forward modes ``o_f, e_f`` and backward modes ``o_b, e_b``, the two
+    paths' output fields in the pupil ``(w_0, w_1)``, each a pair ``(w_x, w_y)``. ``k2``
+    is K², ``(cb, sb)`` the azimuth of K; the other arguments as for
+    `oblique_slab_vectors`. Shared by the uniaxial and the biaxial kernels."""
     same = n_out is n_in
     kz1 = safe_sqrt(n_in * n_in - k2)
     kz2 = kz1 if same else safe_sqrt(n_out * n_out - k2)
@@ -146,4 +159,4 @@ def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
         p = (m[3] * det_b + q_o * o_b[3] + q_e * e_b[3]) * (t * scale_p)
         s = (m[1] * det_b + q_o * o_b[1] + q_e * e_b[1]) * (t * scale_s)
         out.append((p * cb - s * sb, p * sb + s * cb))  # radial p, azimuthal s → x, y
-    return out[0], out[1], kz_o, dkz
+    return out[0], out[1]

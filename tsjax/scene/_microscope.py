@@ -12,6 +12,7 @@ import numpy as np
 from .._checks import as_float_array, check_finite
 from ..colour._cie import SPECTRAL_RANGE_NM
 from ..materials._material import index_laws
+from ..optics._biaxial_oblique import biaxial_oblique_vectors
 from ..optics._biaxial_slab import biaxial_normal_incidence_vectors, biaxial_slab_vectors
 from ..optics._jones import Paths, coherent_intensity
 from ..optics._modes import optic_axis
@@ -347,8 +348,8 @@ def _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b):
         n_in, pre, post, factor = face_factors(m.mounting, lam, kx, ky, m.n_in, m.n_out,
                                                layers)
         n_out = n_in
-    return biaxial_slab_vectors(*indices, r, kx, ky, polarizer, n_in, n_out, m.model, pre,
-                                post, factor)
+    return biaxial_oblique_vectors(*indices, r, kx, ky, polarizer, n_in, n_out, pre, post,
+                                   factor)
 
 
 class NormalIncidenceTracer(Tracer):
