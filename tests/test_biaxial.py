@@ -507,3 +507,45 @@ def test_melatopes_sit_at_mallards_sin_e():
                                  Rays(*(jnp.zeros(2),) * 6, lam),
                                  jnp.ones(2, bool))
     assert abs(float(paths.phase[0, 1])) < 1e-12 < abs(float(paths.phase[1, 1]))
+
+
+def test_conoscopic_kernel_matches_the_general_solution():
+    """The closed-form ray kernel against the general 2 × 2 mode matching, with and
+    without a mounting's faces, float64 and float32."""
+    from tsjax.optics._biaxial_oblique import biaxial_oblique_vectors
+    from tsjax.optics._biaxial_slab import biaxial_slab_vectors
+    from tsjax.scene._mounting import face_factors, standard_mounting
+
+    rng = np.random.default_rng(11)
+    n_rays = 300
+    n = np.sort(rng.uniform(1.45, 1.9, (n_rays, 3)), axis=1)
+    r = euler_rotation(*(jnp.asarray(rng.uniform(-np.pi, np.pi, n_rays)) for _ in range(3)))
+    k = rng.uniform(0, 0.95, n_rays) * np.minimum(n[:, 0], 1.45)
+    phi = rng.uniform(0, 2 * np.pi, n_rays)
+    kx, ky = jnp.asarray(k * np.cos(phi)), jnp.asarray(k * np.sin(phi))
+    pol = jnp.asarray(rng.uniform(0, 3, n_rays))
+    idx = [jnp.asarray(n[:, i]) for i in range(3)]
+    lam = jnp.asarray(rng.uniform(400, 700, n_rays))
+    n_in, n_out = jnp.full(n_rays, 1.5), jnp.full(n_rays, 1.52)
+    fast = jax.jit(biaxial_oblique_vectors)
+    for dtype, tol in ((jnp.float64, 1e-12), (jnp.float32, 2e-5)):
+        c = lambda v, dtype=dtype: jnp.asarray(v, dtype)
+        args = [c(v) for v in idx] + [c(r), c(kx), c(ky), c(pol)]
+        ref = biaxial_slab_vectors(*args, c(n_in), c(n_out), "fresnel")
+        got = fast(*args, c(n_in), c(n_out))
+        if dtype == jnp.float64:  # the reference's own float64 solution serves float32
+            ref64 = ref
+        for i in range(2):
+            for j in range(2):
+                np.testing.assert_allclose(got[i][j], ref64[i][j], atol=tol)
+        np.testing.assert_allclose(got[3], ref64[3], atol=tol * 1e-1 + 1e-12)
+    # a mounting's faces: the same factors as the general path applies
+    mounting = standard_mounting()
+    n_side, pre, post, factor = face_factors(mounting, lam, kx, ky, jnp.asarray(1.0),
+                                             jnp.asarray(1.0))
+    args = idx + [r, kx, ky, pol]
+    ref = biaxial_slab_vectors(*args, n_side, n_side, "fresnel", pre, post, factor)
+    got = fast(*args, n_side, n_side, pre, post, factor)
+    for i in range(2):
+        for j in range(2):
+            np.testing.assert_allclose(got[i][j], ref[i][j], atol=1e-12)
