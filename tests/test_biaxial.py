@@ -549,3 +549,25 @@ def test_conoscopic_kernel_matches_the_general_solution():
     for i in range(2):
         for j in range(2):
             np.testing.assert_allclose(got[i][j], ref[i][j], atol=1e-12)
+
+
+# ------------------------------------------------------------------------------------------
+# the data
+
+
+def test_biaxial_data_entries():
+    """Each entry has a source and range, ordered indices, the handbook's sign, and a 2V
+    from its indices within 10° of the handbook's."""
+    from tsjax.data import BIAXIAL_MINERALS
+
+    assert {"muscovite", "gypsum", "olivine_fo90"} <= set(BIAXIAL_MINERALS)
+    for name, e in BIAXIAL_MINERALS.items():
+        m = tsjax.biaxial_mineral(name.upper())
+        assert m.source == e.source and e.source.strip() and m.valid_range_nm == e.valid_range_nm
+        assert e.n_alpha <= e.n_beta <= e.n_gamma
+        assert m.optic_sign == e.sign, name
+        lo, hi = e.two_v_handbook_deg
+        acute = float(m.acute_two_v_deg())
+        assert lo - 10 <= acute <= hi + 10, (name, acute)
+    with pytest.raises(ValueError, match="unknown biaxial mineral"):
+        tsjax.biaxial_mineral("unobtainium")

@@ -1,6 +1,8 @@
 """Material data, each entry with its source and valid range."""
 
+from .biaxial_minerals import BIAXIAL_MINERALS, BiaxialEntry
 from .glasses import GLASSES, GlassEntry
 from .minerals import MINERALS, MineralEntry
 
-__all__ = ["MINERALS", "MineralEntry", "GLASSES", "GlassEntry"]
+__all__ = ["MINERALS", "MineralEntry", "BIAXIAL_MINERALS", "BiaxialEntry", "GLASSES",
+           "GlassEntry"]

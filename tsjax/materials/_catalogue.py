@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from ..data.biaxial_minerals import BIAXIAL_MINERALS
 from ..data.minerals import MINERALS
-from ._material import UniaxialMaterial
+from ._material import BiaxialMaterial, UniaxialMaterial
 
-__all__ = ["mineral", "minerals"]
+__all__ = ["mineral", "minerals", "biaxial_mineral"]
 
 
 def minerals() -> list[str]:
@@ -23,3 +24,16 @@ def mineral(name: str) -> UniaxialMaterial:
         n_o=entry.n_o, n_e=entry.n_e, name=key, source=entry.source,
         valid_range_nm=entry.valid_range_nm,
     )
+
+
+def biaxial_mineral(name: str) -> BiaxialMaterial:
+    """The biaxial material called ``name`` (case-insensitive) from
+    `tsjax.data.biaxial_minerals`, e.g. ``"muscovite"``, ``"gypsum"``,
+    ``"olivine_fo90"``."""
+    key = name.strip().lower() if isinstance(name, str) else None
+    if key not in BIAXIAL_MINERALS:
+        raise ValueError(f"name: unknown biaxial mineral {name!r}; known: "
+                         f"{', '.join(sorted(BIAXIAL_MINERALS))}")
+    e = BIAXIAL_MINERALS[key]
+    return BiaxialMaterial(e.n_alpha, e.n_beta, e.n_gamma, name=key, source=e.source,
+                           valid_range_nm=e.valid_range_nm)
