@@ -112,7 +112,9 @@ def _q_derivative(k1, k2, k3, r1, r2, r3, d1, d3, abcs, outer):
 
 
 def _newton_steps(dtype) -> int:
-    return 3 if jnp.finfo(dtype).bits <= 32 else 4
+    # steps before the last (live) one: errors ≤ 3e-8 (float32) and 4e-15 (float64) in k_z
+    # over birefringences to 0.25 and K to 0.99 n_α
+    return 2 if jnp.finfo(dtype).bits <= 32 else 3
 
 
 def _residual(u, c, r3, eb, d1, d3, kzb_signed, outer):
