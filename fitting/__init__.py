@@ -22,21 +22,30 @@ loaded on first use (PEP 562): ``import fitting`` alone imports no JAX.
   `OrientationMap.segment`; the fabric: `orientation_tensor` (`Fabric`), pole figures
   (`plot_pole_figure`), CIP-style c-axis maps (`plot_c_axis_map`, `c_axis_colours`) and
   the stereonet convention (`trend_plunge`, `c_axis_from_trend_plunge`).
+
+The private modules behind these names are grouped by concept in sub-packages, whose own
+``__init__`` imports nothing: `fitting.core` (parameters, the engine, quality, results,
+image input), `fitting.conoscopic`, `fitting.orthoscopic`, `fitting.map`, `fitting.fabric`
+(statistics apart from the plots), `fitting.identification` and `fitting.cli` (the
+commands).
 """
 
-import importlib
+from tsjax.internal import lazy_names as _lazy_names
 
 # each public name and the module that defines it
 _SUBMODULES = {
-    "._conoscopic": ("fit_conoscopic",),
-    "._degrade": ("degrade",),
-    "._fabric": ("Fabric", "c_axis_colours", "c_axis_from_trend_plunge",
-                 "orientation_tensor", "plot_c_axis_map", "plot_pole_figure", "trend_plunge"),
-    "._identify": ("Evidence", "Identification", "identify"),
-    "._image": ("load_image", "load_stack"),
-    "._map": ("Grains", "OrientationMap", "fit_orthoscopic_map"),
-    "._orthoscopic": ("fit_orthoscopic",),
-    "._result": ("FitResult",),
+    ".conoscopic._fit": ("fit_conoscopic",),
+    ".core._degrade": ("degrade",),
+    ".fabric._plot": ("c_axis_colours", "plot_c_axis_map", "plot_pole_figure"),
+    ".fabric._statistics": ("Fabric", "c_axis_from_trend_plunge", "orientation_tensor",
+                            "trend_plunge"),
+    ".identification._evidence": ("Evidence",),
+    ".identification._identify": ("Identification", "identify"),
+    ".core._image": ("load_image", "load_stack"),
+    ".map._fit": ("fit_orthoscopic_map",),
+    ".map._results": ("Grains", "OrientationMap"),
+    ".orthoscopic._fit": ("fit_orthoscopic",),
+    ".core._result": ("FitResult",),
 }
 _LAZY = {name: module for module, names in _SUBMODULES.items() for name in names}
 
@@ -62,15 +71,4 @@ __all__ = [
     "c_axis_from_trend_plunge",
 ]
 
-
-def __getattr__(name):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value  # found directly next time
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = _lazy_names(__name__, _LAZY)
