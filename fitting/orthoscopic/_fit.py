@@ -24,7 +24,14 @@ from ..core._common import (
 from ..core._engine import PRE_GAINS, Camera, result_message, solve, successful
 from ..core._params import Param
 from ..core._result import FitResult
-from ._model import _NOMINAL_UM, _REFERENCE_NM, _derive, _model, _quartz_relative_dispersion
+from ._model import (
+    _NOMINAL_UM,
+    _PRIOR_WEIGHT,
+    _REFERENCE_NM,
+    _derive,
+    _model,
+    _quartz_relative_dispersion,
+)
 
 __all__ = ["fit_orthoscopic"]
 
@@ -102,6 +109,31 @@ def _demote_on_bounds(best, spec):
                          sigma=pick(best.sigma), costs=best.costs[order],
                          results=pick(best.results), steps=best.steps[order],
                          fitted=pick(best.fitted))
+
+
+def _inside(value, param, margin=1e-3):
+    """A start strictly inside a bounded parameter's range."""
+    if isinstance(param.kind, tuple):
+        _, lo, hi = param.kind
+        return float(np.clip(value, lo + margin * (hi - lo), hi - margin * (hi - lo)))
+    return value
+
+
+def _with_priors(fit, best, spec, data):
+    """Every solution refined again with the priors at their proper weight.
+
+    The first passes weigh the priors as 1e-3 residuals, which lets values that the colours
+    barely see (a low order's dispersion, a lamp that a look can mimic) wander. Here each
+    prior row is the residual's own scale s (s² = the best cost / dof) times the value's
+    distance from its plain one in prior spreads: the cost becomes s² times −2 log of the
+    posterior, and the orders compete on it. Where the colours cannot tell two orders
+    apart, a lamp, look or dispersion far from plain ones is what tells them.
+    """
+    s = math.sqrt(max(float(best.costs.min()), 1e-30) / best.dof)
+    free = [k for k, p in spec.items() if p.free]
+    starts = {k: np.array([_inside(v[k], spec[k]) for v in best.values]) for k in free}
+    return fit(spec, starts, np.arange(len(best.values)),
+               {**data, "prior_weight": jnp.asarray(s)}, len(best.values))
 
 
 def _merged(a, b):
@@ -221,6 +253,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         white=jnp.asarray(rgb_w.sum(axis=0) / 2, float),  # unpolarised white after one polar
     )
     data["sign"] = jnp.asarray(-1.0 if sign == "-" else 1.0)
+    data["prior_weight"] = jnp.asarray(_PRIOR_WEIGHT)
     static = (("mode", mode), ("sign_known", sign is not None),
               ("thickness_known", thickness_um is not None))
 
@@ -283,10 +316,10 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     derive = Bound(_derive, static)
     target = jnp.asarray(colours, float)
     weight = jnp.ones(n)
-    fit = lambda spec, starts, basins: solve(
+    fit = lambda spec, starts, basins, data=data, k=None: solve(
         model, derive, spec, data, target, weight, starts,
         camera=Camera(colour, background=False), solver=solver, max_steps=max_steps,
-        n_refine=n_refine or (4 if spec is not rich_spec else 24), basins=basins)
+        n_refine=k or n_refine or (4 if spec is not rich_spec else 24), basins=basins)
     notes = []
     used = spec
     if camera != "rich":
@@ -304,8 +337,8 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             np.repeat(basins, k) * k + np.tile(np.arange(k), len(gammas))), rich_spec)
         cam = {n: first.values[0][n] for n in (*PRE_GAINS, *_LOOK_NAMES, "stray_light")
                if n in first.values[0]}
-        rich = _demote_on_bounds(_merged(first, fit(rich_spec, {**starts, **cam}, basins)),
-                                 rich_spec)
+        rich = _merged(first, fit(rich_spec, {**starts, **cam}, basins))
+        rich = _demote_on_bounds(_with_priors(fit, rich, rich_spec, data), rich_spec)
         if camera == "rich" or rich.costs[0] < _RICH_GAIN * best.costs[0]:
             if camera == "auto":
                 notes.append(f"the simple camera left {100 * rms:.1f} % of the colours "

@@ -99,8 +99,9 @@ def _model(values, data):
     if "stray_light" in values:  # unpolarised light reaching the camera (not crossed)
         rgb = rgb + values["stray_light"] * white[None, :]
     # weak priors keep values that the colours barely see near their plain ones
-    prior = [_PRIOR_WEIGHT * (values[k] - v0) / scale for k, (v0, scale) in _PLAIN.items()
-             if k in values]
+    # (``prior_weight``: 1e-3, or the residual's own scale for the rich camera's last pass)
+    prior = [data["prior_weight"] * (values[k] - v0) / scale
+             for k, (v0, scale) in _PLAIN.items() if k in values]
     return Prediction(rgb, prior=jnp.stack(prior) if prior else None)
 
 
