@@ -144,6 +144,26 @@ def test_stage_rotation_stack_is_registered(section):
     assert np.median(errors) < 1.0, errors  # the corners that turned out of view are lost
 
 
+def test_a_wrong_nominal_thickness_is_fitted_away(stack, section):
+    """Told 33 µm for a 30 µm section, the map fits the common thickness that the oblique
+    beams pin, and the c-axes come back; without the fit, every tilt moves."""
+    truth = np.asarray(section.labels)
+    want = _lower(TILTS[truth], AZIMUTHS[truth])
+    err = lambda m: np.median(np.rad2deg(np.arccos(np.clip(np.abs(np.sum(
+        m.c_axis * want, -1)), 0, 1))))
+    kw = dict(polarizer_deg=POLARS, illumination=BEAMS, material="quartz", thickness_um=33.0)
+    wrong = fitting.fit_orthoscopic_map(stack, **kw)
+    fitted = fitting.fit_orthoscopic_map(stack, **kw, fit_thickness=True)
+    assert wrong.thickness_um == 33.0 and wrong.thickness_sigma_um is None
+    d, s = fitted.thickness_um, fitted.thickness_sigma_um
+    # the Monte Carlo renders through the mounting leave the fit ~1–2 % thick, at 2–3 σ
+    assert abs(d - 30.0) < 3 * s + 0.3 and 0.02 < s < 1.0, (d, s)
+    assert err(wrong) > 1.5 and err(fitted) < 0.8, (err(wrong), err(fitted))
+    with pytest.raises(ValueError, match="fit_thickness"):
+        fitting.fit_orthoscopic_map(stack, polarizer_deg=POLARS, material="quartz",
+                                    thickness_um=30.0, fit_thickness=True)
+
+
 def test_retardation_map_without_the_material(section):
     """Material unknown, the gypsum plate in two images: retardation and slow direction."""
     pol = [0.0, 22.5, 45.0, 67.5, 0.0, 22.5]

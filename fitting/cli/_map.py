@@ -97,7 +97,7 @@ def run_map(args) -> int:
             mask=mask, registered=args.registered, pixel_um=args.pixel_um,
             mounting=None if args.mounting == "none" else "standard",
             illuminant=args.illuminant, wavelength_bins=args.wavelength_bins,
-            progress=False)
+            fit_thickness=args.fit_thickness, progress=False)
         bar.done()
         bar.start("segmenting")
         grains = omap.segment(threshold_deg=args.threshold_deg, min_size_px=args.min_size_px)
@@ -129,7 +129,8 @@ def run_map(args) -> int:
                 command=command_line(args), tsjax_version=version(),
                 images=[os.path.abspath(p) for p in paths], stage_deg=stage,
                 polarizer_deg=pol, accessory=accessory, illumination=beams,
-                mineral=args.mineral, thickness_um=args.thickness_um,
+                mineral=args.mineral, thickness_um=omap.thickness_um,
+                thickness_sigma_um=omap.thickness_sigma_um,
                 gains=[float(g) for g in omap.gains], n_grains=len(grains),
                 fitted_pixels=int(omap.mask.sum()),
                 median_uncertainty_deg=float(np.nanmedian(grains.uncertainty_deg)),
@@ -203,6 +204,9 @@ def register(sub) -> None:
     p.add_argument("--mineral", help="the mineral (its optic sign and indices)")
     p.add_argument("--thickness-um", type=positive_float, metavar="UM",
                    help="the section's thickness (with --mineral: the tilt and c-axis)")
+    p.add_argument("--fit-thickness", action="store_true",
+                   help="fit one thickness for the section (0.7–1.4 × --thickness-um, "
+                        "pinned by the oblique --illumination images)")
     p.add_argument("--mask", metavar="MASK", help="the section's pixels (white)")
     p.add_argument("--pixel-um", type=positive_float, metavar="UM",
                    help="the pixel size, for the coordinates in the tables")

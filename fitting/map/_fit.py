@@ -47,7 +47,10 @@ from ._results import (
     _lower_c_axis,
     _retardation,
 )
+from ._thickness import fit_thickness_scale
 from ._tiles import _run_tiled
+
+_THICKNESS_ROUNDS = 5  # a common thickness: scans, each with the gains solved again
 
 __all__ = ["fit_orthoscopic_map"]
 
@@ -57,7 +60,7 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
                         analyzer_offset_deg=90.0, mounting="standard", registered=False,
                         pixel_um=None, illuminant="D65", wavelength_bins=None, steps=1,
                         max_retardation_nm=3000.0, tile_pixels=2**11, devices=None,
-                        gain_samples=2048, gain_iterations=6,
+                        gain_samples=2048, gain_iterations=6, fit_thickness=False,
                         progress=None) -> OrientationMap:
     """Fit the orientation of every pixel of a section from a stack of orthoscopic images.
 
@@ -97,6 +100,13 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
             backend's).
         gain_samples, gain_iterations: pixels and rounds used to solve the camera's gains
             first.
+        fit_thickness: with the material, ``thickness_um`` and oblique ``illumination``
+            given, fit one thickness for the whole section (0.7–1.4 × ``thickness_um``,
+            which is then the nominal value): at normal incidence a wrong thickness trades
+            against every tilt and fits as well, while the oblique beams pin it, weakly at
+            a pixel and well over many grains. The scan uses up to 4096 pixels; the
+            result is ``OrientationMap.thickness_um`` with ``thickness_sigma_um`` (a block
+            jackknife over the frame), and every tilt follows from it.
         progress: show a progress bar over tiles (None: for maps of more than 2¹⁸ pixels).
 
     Returns:
@@ -152,6 +162,12 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         raise ValueError("images: at least three crossed-polar images at normal incidence, "
                          "without the plate, at distinct stage − polariser angles mod 90°, "
                          "are needed (the extinction's closed form)")
+    if fit_thickness not in (True, False):
+        raise ValueError(f"fit_thickness must be True or False, got {fit_thickness!r}")
+    if fit_thickness and (material is None or thickness_um is None or not oblique):
+        raise ValueError("fit_thickness: the thickness is pinned by oblique beams with the "
+                         "material known: give material, thickness_um (the nominal value) "
+                         "and illumination")
     if oblique and material is None:
         raise ValueError("illumination: oblique beams tell the dip of a c-axis, which "
                          "needs material (and thickness_um)")
@@ -165,6 +181,7 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
     if wavelength_bins is None:  # the spectrum's fringes are λ²/Γ apart: sample them
         top = max_retardation_nm if mode != "axis" else 1e3 * thickness_um * abs(
             float(material.birefringence(_REFERENCE_NM)))
+        top *= 1.4 if fit_thickness else 1.0  # the thickest one searched
         wavelength_bins = int(np.clip(np.ceil(top / 75.0), 12, 64))
     if int(wavelength_bins) != wavelength_bins or wavelength_bins < 4:
         raise ValueError(f"wavelength_bins must be an integer of at least 4, got "
@@ -220,6 +237,20 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
 
     gains = _solve_gains(setup, flat, vflat, pick, data, tile, devices, gain_samples,
                          gain_iterations)
+    thickness_sigma = None
+    for round_ in range(_THICKNESS_ROUNDS if fit_thickness else 0):
+        if round_:  # the gains again at the new thickness, which they had made up for
+            gains = _solve_gains(setup, flat, vflat, pick, data, tile, devices, gain_samples,
+                                 gain_iterations)
+        before = float(thickness_um)
+        thickness_um, thickness_sigma, _ = fit_thickness_scale(
+            setup, flat, vflat, pick, (h, w), jnp.asarray(gains, float), data, tile, devices,
+            max_retardation_nm, before, coarse=round_ == 0)
+        data.update(thickness_um=jnp.asarray(thickness_um))
+        values, curve, gap = _curve(data, setup, max_retardation_nm)
+        data.update(curve=curve, curve_values=values, curve_gap=gap)
+        if round_ and abs(thickness_um - before) < max(thickness_sigma, 2e-3 * before):
+            break
     show = pick.size > 2**18 if progress is None else bool(progress)
     u, cost, ata, ratio = _run_tiled(setup, flat[pick], vflat[pick], jnp.asarray(gains, float),
                                      data, tile, devices, progress=show)
@@ -254,4 +285,5 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         dip_resolved=full(resolved, False).astype(bool),
         uncertainty_deg=full(sigma), quality=full(np.sqrt(cost / np.maximum(n_obs, 1))),
         mask=fitted, gains=np.asarray(gains), pixel_um=float(pixel_um or 1.0),
-        _problem=problem)
+        _problem=problem, thickness_um=None if thickness_um is None else float(thickness_um),
+        thickness_sigma_um=thickness_sigma)

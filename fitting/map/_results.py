@@ -191,6 +191,9 @@ class OrientationMap:
         mask: (H, W) bool, the pixels fitted.
         gains: (3,) the camera's per-channel gains.
         pixel_um: the pixel size in µm (1 when not given: x, y in pixels).
+        thickness_um: the section's thickness the tilts follow from: the one given, or
+            the fitted one (``fit_thickness=True``); None when not given.
+        thickness_sigma_um: the fitted thickness' standard error (None unless fitted).
     """
 
     retardation_nm: np.ndarray
@@ -205,6 +208,8 @@ class OrientationMap:
     gains: np.ndarray
     pixel_um: float
     _problem: dict = field(repr=False)
+    thickness_um: float | None = None
+    thickness_sigma_um: float | None = None
 
     @property
     def shape(self):
