@@ -144,6 +144,31 @@ def test_stage_rotation_stack_is_registered(section):
     assert np.median(errors) < 1.0, errors  # the corners that turned out of view are lost
 
 
+def test_pixel_uncertainties_cover_the_errors(omap, section):
+    """Per-pixel standard errors against the truth, on the grains' interiors (two pixels
+    from a boundary; tilt ≥ 10°, away from extinction): ≥ 80 % of the c-axis errors
+    within 3 σ (measured 89 and 96 % on two noise seeds), and not inflated either (a
+    third or more beyond 1 σ)."""
+    from scipy import ndimage
+
+    truth = np.asarray(section.labels)
+    edge = np.zeros(truth.shape, bool)
+    for ax in (0, 1):
+        d = np.diff(truth, axis=ax) != 0
+        lo = [slice(None)] * 2
+        hi = [slice(None)] * 2
+        lo[ax], hi[ax] = slice(None, -1), slice(1, None)
+        edge[tuple(lo)] |= d
+        edge[tuple(hi)] |= d
+    inside = ~ndimage.binary_dilation(edge, iterations=2) & (TILTS[truth] >= 10)
+    want = _lower(TILTS[truth], AZIMUTHS[truth])
+    err = np.rad2deg(np.arccos(np.clip(np.abs(np.sum(omap.c_axis * want, -1)), 0, 1)))
+    z = err[inside] / omap.uncertainty_deg[inside]
+    assert inside.sum() > 500
+    assert np.mean(z <= 3) >= 0.8, np.mean(z <= 3)
+    assert np.mean(z > 1) >= 0.3, np.mean(z > 1)
+
+
 def test_a_wrong_nominal_thickness_is_fitted_away(stack, section):
     """Told 33 µm for a 30 µm section, the map fits the common thickness that the oblique
     beams pin, and the c-axes come back; without the fit, every tilt moves."""
