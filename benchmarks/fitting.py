@@ -8,8 +8,8 @@ them (the aperture outside the frame with 8–15 orders, or clipped with the mel
 its rim), resized in sRGB space to another pixel aspect, an S-curve, saturation,
 sharpening and JPEG; what the fit's model lacks is listed there. Reported: tilt and
 azimuth errors, the share of tilt errors within 3 σ (coverage), success, time a fit.
-``--check`` asserts the README's figures for the photographs on the seeds given (run it on
-held-out seeds: ``--seed 100``).
+``--check`` asserts the README's figures for the photographs and the stacks on the seeds
+given (run it on held-out seeds: ``--seed 100``).
 
 Stacks (``--stacks``, tests/photographs.py): one grain's orthoscopic stack shot under a
 halogen or LED lamp with a vivid look, a Cauchy-dispersed plate, stage angles off by
@@ -222,6 +222,10 @@ def bench_identify(n, grains=3):
 
 # the README's figures for the photographs, asserted by --check
 PHOTO_TARGETS = dict(tilt_median=0.5, tilt_p90=1.5, coverage=0.8, clipped_max=2.0)
+# the stacks' figures as the README reports them over seeds 100–129, 200–229, 300–329 (not
+# yet issue 13's targets: the right order ≥ 95 % and p90 ≤ 10 % are not met): ``--check``
+# keeps them from sliding back
+STACK_FLOORS = dict(median=0.02, right_order=0.75, coverage=0.85, every_wrong_flagged=1.0)
 
 
 def bench_photographs(n, seed=0, check=False):
@@ -268,7 +272,7 @@ def bench_photographs(n, seed=0, check=False):
         print("photographs: every README target met")
 
 
-def bench_stacks(n, seed=0):
+def bench_stacks(n, seed=0, check=False):
     """Orthoscopic stacks as cameras give them (tests/photographs.py): a halogen or LED
     lamp, a vivid look, a Cauchy-dispersed plate, stage angles off by ±0.5°, a wedge, JPEG;
     fitted with the defaults and the material unknown."""
@@ -301,6 +305,16 @@ def bench_stacks(n, seed=0):
           f"{np.percentile(a[:, 1], 90):.2f}°; within 3 σ {100 * a[:, 3].mean():.0f} %; order "
           f"reported ambiguous {int(a[:, 4].sum())}/{n}; rich camera {int(a[:, 5].sum())}/{n};"
           f" time per fit {np.median(times):.1f} s (first {a[0, 6]:.1f} s)")
+    if check:
+        wrong = a[:, 2] == 0
+        out = dict(median=float(np.median(a[:, 0])), right_order=float(a[:, 2].mean()),
+                   coverage=float(a[:, 3].mean()),
+                   every_wrong_flagged=float(a[wrong, 4].mean()) if wrong.any() else 1.0)
+        bad = [f"{k} {out[k]:.3g} (README {'≤' if k == 'median' else '≥'} {v})"
+               for k, v in STACK_FLOORS.items()
+               if (out[k] > v if k == "median" else out[k] < v)]
+        assert not bad, "stacks: " + "; ".join(bad)
+        print("stacks: the README's figures hold (every wrong order reported ambiguous)")
 
 
 def main():
@@ -314,13 +328,13 @@ def main():
     parser.add_argument("--seed", type=int, default=0,
                         help="the photographs' and stacks' first seed")
     parser.add_argument("--check", action="store_true",
-                        help="assert the README's photograph figures")
+                        help="assert the README's photograph and stack figures")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=tsjax.ValidRangeWarning)
     if args.photographs:
         bench_photographs(args.photographs, args.seed, args.check)
     if args.stacks:
-        bench_stacks(args.stacks, args.seed)
+        bench_stacks(args.stacks, args.seed, args.check)
     if args.orthoscopic:
         bench_orthoscopic(args.orthoscopic)
     if args.identify:
