@@ -101,9 +101,11 @@ def _on_bound(values, spec, margin=0.02):
 
 
 def _demote_on_bounds(best, spec):
-    """The solutions reordered: those with a value on its bound after the others."""
+    """The solutions reordered: those the solver did not converge on after the others, then
+    those with a value on its bound."""
     order = sorted(range(len(best.costs)),
-                   key=lambda i: (_on_bound(best.values[i], spec), float(best.costs[i])))
+                   key=lambda i: (not successful(best.results[i]),
+                                  _on_bound(best.values[i], spec), float(best.costs[i])))
     pick = lambda xs: [xs[i] for i in order]
     return best._replace(values=pick(best.values), derived=pick(best.derived),
                          sigma=pick(best.sigma), costs=best.costs[order],
