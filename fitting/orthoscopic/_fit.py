@@ -188,8 +188,11 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             ``tone`` (−0.2 to 0.8) and a ``saturation`` boost (0.8–1.8) on the encoded
             values, and the lamp's spectrum relative to ``illuminant``: tilted as a black
             body's by ``lamp_mired`` (−250 to 450 mired; tungsten is ~+200 from D65) after
-            a share ``lamp_led`` (−0.25 to 1.25) of it is a white LED's. Each has a weak
-            prior at the plain camera. ``"auto"`` (default): the simple camera, then the
+            a share ``lamp_led`` (−0.25 to 1.25) of it is a white LED's. Each has a prior
+            at the plain camera, weak in the search; in a last pass every solution is
+            refined with the priors weighted by the residual's own scale (the cost is then
+            −2 log of the posterior, up to that scale), which is how orders that the colours
+            cannot tell apart are ranked. ``"auto"`` (default): the simple camera, then the
             rich one when the simple leaves more than 1.5 % of the colours unexplained
             (rms over the mean colour), kept if it halves the cost; a note says so.
 
