@@ -176,26 +176,26 @@ def _sigma(*parts):
     return np.sqrt(sum(np.square(p) for p in parts))
 
 
-def _retardation_logl(items, tab):
-    """(N, M) log-likelihoods of apparent retardations over random orientations."""
-    x = np.array([it.ev.retardation_nm for it in items])[:, None, None]
+def _retardation_terms(items, tab, field):
+    """The measured ``field`` of each item (N, 1, 1), and each mineral's band of apparent
+    retardations over random orientations, (lo, hi, σ) (N, M, S)."""
+    x = np.array([getattr(it.ev, field) for it in items])[:, None, None]
     s = np.array([it.ev.retardation_sigma_nm or 0.0 for it in items])[:, None, None]
     d = np.array([it.d for it in items])[:, None, None] * 1e3
     sd = np.array([it.sd for it in items])[:, None, None] * 1e3
     lo, hi = d * tab.seg_lo[None], d * tab.seg_hi[None]
     sig = _sigma(s, SIGMA_FLOOR_NM, sd * 0.5 * (tab.seg_lo + tab.seg_hi)[None])
-    return _mean_log(_log_box_gauss(x, lo, hi, sig))
+    return x, lo, hi, sig
+
+
+def _retardation_logl(items, tab):
+    """(N, M) log-likelihoods of apparent retardations over random orientations."""
+    return _mean_log(_log_box_gauss(*_retardation_terms(items, tab, "retardation_nm")))
 
 
 def _bound_logl(items, tab):
     """(N, M) log-probabilities that the retardation exceeds each lower bound."""
-    x = np.array([it.ev.lower_bound_nm for it in items])[:, None, None]
-    s = np.array([it.ev.retardation_sigma_nm or 0.0 for it in items])[:, None, None]
-    d = np.array([it.d for it in items])[:, None, None] * 1e3
-    sd = np.array([it.sd for it in items])[:, None, None] * 1e3
-    lo, hi = d * tab.seg_lo[None], d * tab.seg_hi[None]
-    sig = _sigma(s, SIGMA_FLOOR_NM, sd * 0.5 * (tab.seg_lo + tab.seg_hi)[None])
-    return _mean_log(_log_box_tail(x, lo, hi, sig))
+    return _mean_log(_log_box_tail(*_retardation_terms(items, tab, "lower_bound_nm")))
 
 
 def _tilted(it, tab):
