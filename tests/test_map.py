@@ -187,6 +187,8 @@ def test_a_wrong_nominal_thickness_is_fitted_away(stack, section):
     with pytest.raises(ValueError, match="fit_thickness"):
         fitting.fit_orthoscopic_map(stack, polarizer_deg=POLARS, material="quartz",
                                     thickness_um=30.0, fit_thickness=True)
+    with pytest.warns(UserWarning, match="end of the range"):  # told 2 × the thickness
+        fitting.fit_orthoscopic_map(stack, **{**kw, "thickness_um": 60.0}, fit_thickness=True)
 
 
 def test_retardation_map_without_the_material(section):

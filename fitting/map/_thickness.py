@@ -14,6 +14,8 @@ their errors are not independent, so the count of pixels would overstate what is
 
 from __future__ import annotations
 
+import warnings
+
 import jax.numpy as jnp
 import numpy as np
 
@@ -80,6 +82,11 @@ def fit_thickness_scale(setup, flat, vflat, pick, shape, gains, data, tile, devi
     grid = np.exp(np.linspace(lo, hi, _COARSE)) if coarse else np.ones(1)
     totals = np.array([block_costs(f).sum() for f in grid])
     centre = np.log(grid[int(np.argmin(totals))])
+    if coarse and int(np.argmin(totals)) in (0, _COARSE - 1):
+        warnings.warn(f"fit_thickness: the best thickness lies at an end of the range "
+                      f"searched ({_RANGE[0]}–{_RANGE[1]} × thickness_um = {nominal_um:g} "
+                      "µm): the nominal thickness is far off, or the oblique beams do not "
+                      "pin it; the thickness reported is that end's", stacklevel=3)
     fine = np.exp(np.linspace(centre - step, centre + step, _FINE))
     per_block = np.stack([block_costs(f) for f in fine])  # (F, B)
     best = _parabola_min(np.log(fine), per_block.sum(1))
