@@ -187,7 +187,9 @@ def _spec_from(structure_):
     return {n: Param(0.0, f, k) for n, k, f in structure_}
 
 
-def _residual_fn(problem: Problem):
+def _residual_and_view(problem: Problem):
+    """``f(values, args) -> (r, fitted)``: the flat residual and the camera's view of the
+    model (M, 3), which the residual cannot give back where a weight is 0."""
     spec = _spec_from(problem.spec)
 
     def residual(y, args):
@@ -198,16 +200,22 @@ def _residual_fn(problem: Problem):
         r = _robust(jnp.sqrt(weight)[:, None] * (fitted - target), problem.camera).reshape(-1)
         if pred.prior is not None:
             r = jnp.concatenate([r, pred.prior])
-        return r
+        return r, fitted
 
     return residual
 
 
+def _residual_fn(problem: Problem):
+    residual = _residual_and_view(problem)
+    return lambda y, args: residual(y, args)[0]
+
+
 def _jacobian(residual, unravel, x, args):
-    """The forward-mode Jacobian (M, p) of the flat residual and its value (M,)."""
+    """The forward-mode Jacobian (M, p) of the flat residual and its value (M,); with
+    ``residual`` returning ``(r, aux)``, also ``aux``."""
     def both(z):
-        r = residual(unravel(z), args)
-        return r, r
+        out = residual(unravel(z), args)
+        return (out[0], out) if isinstance(out, tuple) else (out, out)
 
     return jax.jacfwd(both, has_aux=True)(x)
 
@@ -236,9 +244,12 @@ def _with_materialised_jacobian(residual, unravel):
 
 @functools.cache
 def _compiled(problem: Problem, names: tuple):
-    """Two programs: the cost of every global start (vmapped), and the refinement of one
-    start (run once per kept start: under vmap, the solver's branches would all run)."""
+    """The cost of every global start (one vmapped program), and the refinement of one
+    start (run once per kept start: under vmap, the solver's branches would all run),
+    which drives three programs: the Jacobian with the residual and the camera's view,
+    the solver's loop, and the reported values with their gradients."""
     residual = _residual_fn(problem)
+    with_view = _residual_and_view(problem)
     spec = _spec_from(problem.spec)
     unravel = lambda x: {n: x[i] for i, n in enumerate(names)}
 
@@ -246,26 +257,20 @@ def _compiled(problem: Problem, names: tuple):
         args = (data, target, weight, fixed)
         return jax.vmap(lambda x: jnp.sum(residual(unravel(x), args) ** 2))(starts)
 
-    def refine(x0, data, target, weight, fixed):
+    def jacobian(x, data, target, weight, fixed):
+        jac, (r, fitted) = _jacobian(with_view, unravel, x, (data, target, weight, fixed))
+        return jac, r, fitted
+
+    def levenberg_marquardt(x0, scale, data, target, weight, fixed):
         args = (data, target, weight, fixed)
-        # Scale the coordinates so that the Jacobian's columns start with equal norms: the
-        # solver's damping is isotropic, and a pixel, a degree and a log-thickness differ in
-        # leverage by orders of magnitude (Marquardt's scaling, fixed at the start).
-        jac0, _ = _jacobian(residual, unravel, x0, args)
-        norms = jnp.sqrt(jnp.sum(jac0 * jac0, axis=0))
-        scale = 1.0 / jnp.where(norms > 1e-12 * jnp.max(norms), norms, jnp.max(norms))
         scaled = _with_materialised_jacobian(residual, lambda z: unravel(z * scale))
         sol = optx.least_squares(scaled, problem.solver, x0 / scale, args=args,
                                  max_steps=problem.max_steps, throw=False)
-        x = sol.value * scale
-        jac, r = _jacobian(residual, unravel, x, args)
+        return sol.value * scale, sol.result, sol.stats["num_steps"]
+
+    def derived(x, data, fixed):
         derive = lambda z: problem.derive(from_unconstrained(spec, unravel(z), fixed), data)
-        values = from_unconstrained(spec, unravel(x), fixed)
-        fitted, _ = camera_response(problem.model(values, data), values, target, weight,
-                                    problem.camera)
-        return dict(x=x, result=sol.result, steps=sol.stats["num_steps"],
-                    cost=jnp.sum(r**2), jac=jac, r=r, derived=derive(x),
-                    djac=jax.jacfwd(derive)(x), fitted=fitted)
+        return derive(x), jax.jacfwd(derive)(x)
 
     # The refinement's render kernels are arithmetic-bound: on CPU prefer 512-bit vectors
     # (as tsjax.render does; 1.4–1.6 × where the CPU has AVX-512). Not for the vmapped
@@ -274,7 +279,27 @@ def _compiled(problem: Problem, names: tuple):
     # that batched and single costs agree.
     cpu = jax.default_backend() == "cpu" and not os.environ.get("TSJAX_NO_WIDE_VECTORS")
     options = {"xla_cpu_prefer_vector_width": 512} if cpu else None
-    return jax.jit(start_costs), jax.jit(refine, compiler_options=options)
+    jac_fn = jax.jit(jacobian, compiler_options=options)
+    lm_fn = jax.jit(levenberg_marquardt, compiler_options=options)
+    derived_fn = jax.jit(derived)
+
+    def refine(x0, data, target, weight, fixed):
+        # Three programs rather than one: the Jacobian's serves both the scaling at the
+        # start and the covariance at the end (one program would hold, and compile, the
+        # model's Jacobian three times: at the start, in the solver's loop, at the end).
+        # The scaling: the Jacobian's columns start with equal norms, since the solver's
+        # damping is isotropic, and a pixel, a degree and a log-thickness differ in
+        # leverage by orders of magnitude (Marquardt's scaling, fixed at the start).
+        jac0 = jac_fn(x0, data, target, weight, fixed)[0]
+        norms = jnp.sqrt(jnp.sum(jac0 * jac0, axis=0))
+        scale = 1.0 / jnp.where(norms > 1e-12 * jnp.max(norms), norms, jnp.max(norms))
+        x, result, steps = lm_fn(x0, scale, data, target, weight, fixed)
+        jac, r, fitted = jac_fn(x, data, target, weight, fixed)
+        values, djac = derived_fn(x, data, fixed)
+        return dict(x=x, result=result, steps=steps, cost=jnp.sum(r**2), jac=jac, r=r,
+                    derived=values, djac=djac, fitted=fitted)
+
+    return jax.jit(start_costs), refine
 
 
 class Solved(NamedTuple):
