@@ -282,9 +282,11 @@ def test_fit_conoscopic_takes_indices_for_a_crystal_not_in_the_list(targets, tmp
     folder, _, _ = targets
     cal = tsjax.mineral("calcite")
     n_o, n_e = float(cal.n_o(550.0)), float(cal.n_e(550.0))
+    # the options of the fit above (the thickness free), so that the compiled programs are
+    # shared: constant indices are tabulated like a mineral's
     r = ok(cli("fit", "conoscopic", folder / "figure.png", "--n-o", n_o, "--n-e", n_e,
-               "--thickness-um", CONOSCOPIC["thickness_um"], "--wavelength-bins", 16,
-               "--report", "fit.json", "--plot", "fit.png", cwd=tmp_path))
+               "--wavelength-bins", 16, "--report", "fit.json", "--plot", "fit.png",
+               cwd=tmp_path))
     report = json.loads((tmp_path / "fit.json").read_text())
     assert report["input"]["n_o"] == pytest.approx(n_o)
     assert abs(report["params"]["tilt_deg"] - CONOSCOPIC["tilt_deg"]) < 1.0
