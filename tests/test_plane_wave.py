@@ -446,5 +446,10 @@ def test_bad_inputs_raise_clear_errors():
         tsjax.plane_wave_transmittance(plate, -5.0)
     with pytest.raises(ValueError, match="n_in"):
         tsjax.plane_wave_transmittance(plate, 500.0, n_in=0.5)
-    with pytest.raises(Exception, match="kx, ky"):
+    with pytest.raises(ValueError, match="kx, ky"):
         tsjax.plane_wave_transmittance(plate, 500.0, 1.2, 0.0)
+    # traced, the same wave gives NaN, through no host callback: the program stays fit for
+    # the persistent compilation cache
+    traced = jax.jit(lambda kx: tsjax.plane_wave_transmittance(plate, 500.0, kx, 0.0))
+    assert np.isnan(traced(1.2)) and np.isfinite(traced(0.5))
+    assert "callback" not in traced.lower(0.5).as_text()

@@ -2,7 +2,9 @@
 
 Wrong shapes or settings raise `ValueError` naming the argument. Values are checked
 when they are concrete; inside `jit` or `grad` they are tracers and cannot be inspected
-here, so the functions that take them guard with `equinox.error_if` where it matters.
+here: a wave that cannot propagate, or an index a dispersion formula makes unphysical,
+then gives NaN (a host-callback error would keep the program out of JAX's persistent
+compilation cache).
 """
 
 from __future__ import annotations

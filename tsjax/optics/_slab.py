@@ -4,9 +4,9 @@ plate's goes through `tsjax.optics._biaxial_slab`, chosen by the material's type
 
 from __future__ import annotations
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .._checks import as_float_array, check_finite, common_float_dtype
 from ..scene._specimen import Plate
@@ -216,20 +216,26 @@ def _broadcast_biaxial(plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg
 
 
 def _evanescent_guard(value, kx, ky, n_in, n_out, n_o, n_e, n_3=None):
+    """``value``, after checking that every medium's index is physical (n ≥ 1) and that
+    the wave propagates in every medium (kx² + ky² < n²). With concrete inputs a failed
+    check raises ValueError naming the argument; inside a transformation (jit, grad,
+    vmap), where nothing can be raised without a host callback (which would keep the whole
+    program out of JAX's persistent compilation cache), such waves give NaN."""
     k2 = kx * kx + ky * ky
     nmin = jnp.minimum(jnp.minimum(n_in, n_out), jnp.minimum(n_o, n_e))
     bad = ~(n_o >= 1) | ~(n_e >= 1)
     if n_3 is not None:
         nmin = jnp.minimum(nmin, n_3)
         bad = bad | ~(n_3 >= 1)
-    value = eqx.error_if(
-        value, bad,
-        "wavelength_nm: the material's dispersion formula gives no physical index there "
-        "(n < 1 or NaN); see its valid_range_nm",
-    )
-    return eqx.error_if(
-        value, k2 >= nmin * nmin, "kx, ky: kx² + ky² must be below n² of every medium"
-    )
+    evanescent = k2 >= nmin * nmin
+    if any(isinstance(v, jax.core.Tracer) for v in (bad, evanescent)):
+        return jnp.where(bad | evanescent, jnp.nan, value)
+    if np.any(np.asarray(bad)):
+        raise ValueError("wavelength_nm: the material's dispersion formula gives no "
+                         "physical index there (n < 1 or NaN); see its valid_range_nm")
+    if np.any(np.asarray(evanescent)):
+        raise ValueError("kx, ky: kx² + ky² must be below n² of every medium")
+    return value
 
 
 def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.0,
