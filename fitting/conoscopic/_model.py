@@ -99,6 +99,50 @@ def _scope(values, data):
     )
 
 
+# the values that enter the crystal's physics (`_scope`); every other one (the pupil's
+# geometry, blur, camera) reaches it only through each cell's direction (kx, ky), or not
+_SCOPE_VALUES = ("axis_sx", "axis_sy", "polarizer_deg", "thickness_um",
+                 "birefringence_thickness_nm", "n_mean")
+
+
+def _colours(values, data, kx, ky):
+    """Each cell's linear RGB (M, 3) between the polars at the direction ``(kx, ky)``
+    (M,), before the aperture and blur.
+
+    Its derivative is built from the cell-local one: each cell's colour depends on its
+    own (kx, ky) and on the few scope values, so forward mode needs 2 + q tangents
+    through the physics (q ≤ 4 scope values), computed from the primal point alone. The
+    fit's Jacobian (the engine's ``jacfwd`` over every free parameter, ~12) then costs
+    those few tangents once and a contraction per parameter, instead of a pass of the
+    physics per parameter."""
+    names = tuple(k for k in _SCOPE_VALUES if k in values)
+
+    def physics(kx_, ky_, s):
+        scope = _scope(dict(values, **{k: s[i] for i, k in enumerate(names)}), data)
+        t = tsjax.wave_transmittance(scope, data["lam"][None, :], kx_[:, None], ky_[:, None])
+        return t @ data["rgb_weights"]
+
+    @jax.custom_jvp
+    def colours(kx_, ky_, s):
+        return physics(kx_, ky_, s)
+
+    @colours.defjvp
+    def _jvp(primals, tangents):
+        kx_, ky_, s = primals
+        dkx, dky, ds = tangents
+        q = s.shape[0]
+        ones, zeros = jnp.ones_like(kx_), jnp.zeros_like(kx_)
+        basis_k = jnp.stack([ones, zeros] + [zeros] * q)
+        basis_l = jnp.stack([zeros, ones] + [zeros] * q)
+        basis_s = jnp.concatenate([jnp.zeros((2, q), s.dtype), jnp.eye(q, dtype=s.dtype)])
+        out, local = jax.vmap(lambda a, b, c: jax.jvp(physics, (kx_, ky_, s), (a, b, c)),
+                              out_axes=(None, 0))(basis_k, basis_l, basis_s)
+        return out, (local[0] * dkx[:, None] + local[1] * dky[:, None]
+                     + jnp.einsum("qmc,q->mc", local[2:], ds))
+
+    return colours(kx, ky, jnp.stack([values[k] for k in names]))
+
+
 def _model(values, data):
     g = data["shape"]
     u, v = _pupil(values, data)
@@ -107,12 +151,10 @@ def _model(values, data):
     shrink = jnp.minimum(1.0, 0.999 / rho)  # directions past the rim: the rim's
     na = data["na"]
     kx, ky = na * u * shrink, na * v * shrink
-    t = tsjax.wave_transmittance(_scope(values, data), data["lam"][None, :], kx[:, None],
-                                 ky[:, None])
     cell = data["cell"]  # (cell_y, cell_x) in pixels
     edge = _EDGE_CELLS * jnp.sqrt(cell[0] * cell[1]) / values["radius"]
     aperture = jax.nn.sigmoid((1.0 - rho) / edge)
-    rgb = ((t @ data["rgb_weights"]) * aperture[:, None]).reshape(g, g, 3)
+    rgb = (_colours(values, data, kx, ky) * aperture[:, None]).reshape(g, g, 3)
     # the optics' blur in linear light; the cells' own area (variance 1/12 a cell);
     # image software's blur and resampling in encoded (sRGB) space
     b = values["blur_px"]
