@@ -25,10 +25,11 @@ it: gains before the tone curve (exposure and white balance, as log factors
 is ``sqrt(weight) · (camera(q) − target)`` in linear RGB, optionally through a robust
 loss.
 
-Everything is one jitted function per (case, parameter structure, options, target
-shape): the cost of every global start (vmapped), then Levenberg–Marquardt (any optimistix
-least-squares solver) from the best few starts, vmapped, then the Jacobian at each optimum.
-Targets of the same shape reuse the compiled program.
+The compiled programs are per (case, parameter structure, options, target shape): the
+cost of every global start (vmapped); then, from each of the best few starts, the
+Jacobian (for Marquardt's scaling), Levenberg–Marquardt (any optimistix least-squares
+solver), and the Jacobian again at the optimum (the same program), with the reported
+values. Targets of the same shape reuse the compiled programs.
 """
 
 from __future__ import annotations
