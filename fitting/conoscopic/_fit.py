@@ -31,7 +31,7 @@ from ..core._common import (
     rgb_weights,
     tabulated,
 )
-from ..core._engine import Camera, result_message, solve, successful
+from ..core._engine import Camera, HostLevenbergMarquardt, result_message, solve, successful
 from ..core._params import Param
 from ..core._result import FitResult
 from . import _detect, _working
@@ -407,7 +407,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     # falling (by 1e-4 relative): the solution is then converged in the sense that counts
     # (from a converged coarse solution: a parameter step of 1e-3 of its value is far
     # below its error, and the fine grid's steps are the fit's dearest)
-    fine_solver = solver if solver is not None else optx.LevenbergMarquardt(rtol=1e-3,
+    fine_solver = solver if solver is not None else HostLevenbergMarquardt(rtol=1e-3,
                                                                            atol=1e-5)
     gr_final, final, spec_final = refine(fine_start, grid, fine_cam, fine_spec, _FINE_STEPS,
                                          solver_=fine_solver)

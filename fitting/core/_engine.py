@@ -27,9 +27,11 @@ loss.
 
 The compiled programs are per (case, parameter structure, options, target shape): the
 cost of every global start (vmapped); then, from each of the best few starts, the
-Jacobian (for Marquardt's scaling), Levenberg–Marquardt (any optimistix least-squares
-solver), and the Jacobian again at the optimum (the same program), with the reported
-values. Targets of the same shape reuse the compiled programs.
+Jacobian with the residual (for Marquardt's scaling, every Levenberg–Marquardt step of
+`HostLevenbergMarquardt`, the default for images, and the covariance at the optimum),
+the solver's compiled loop where it is an optimistix solver (the default for small
+targets, or ``solver=``), and the reported values with their gradients. Targets of the
+same shape reuse the compiled programs.
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ from tsjax import srgb_decode, srgb_encode
 from . import _quality
 from ._params import Param, fixed_values, from_unconstrained, structure, to_unconstrained
 
-__all__ = ["Prediction", "Camera", "solve", "Solved"]
+__all__ = ["Prediction", "Camera", "HostLevenbergMarquardt", "solve", "Solved"]
 
 COLOUR_MODELS = ("gains", "matrix", "none")
 ROBUST = (None, "huber", "cauchy")
@@ -243,12 +245,77 @@ def _with_materialised_jacobian(residual, unravel):
     return flat
 
 
+class HostLevenbergMarquardt(NamedTuple):
+    """The engine's default solver: Levenberg–Marquardt driven from Python on the compiled
+    Jacobian program, with optimistix's `LevenbergMarquardt` rules (a damped Gauss–Newton
+    step, the classical trust region's accept/grow/shrink at ratios 0.01 and 0.99 by ×3.5
+    and ×0.25 from a unit step size, and the Cauchy test: every coordinate's step and every
+    residual's change below ``atol + rtol·|value|``), in the Marquardt-scaled coordinates.
+
+    Why from the host: every step evaluates the model's Jacobian anyway (a Gauss–Newton
+    solver linearises at each trial point), and a compiled loop around it would hold, and
+    compile, a second copy of that Jacobian, which for an image target costs as much
+    compilation as the Jacobian's own program (7–8 s on 2 cores for a conoscopic figure).
+    A step's host work (a p × p solve) is microseconds against the Jacobian's
+    milliseconds to seconds. It is the default for image targets (``solve(...,
+    image_shape=...)``: conoscopic figures); where a step is cheap (a stack's few mean
+    colours, ~0.1 ms) the host's dispatch would dominate — 2.6 × slower, measured on
+    orthoscopic stacks — and the default is optimistix's `LevenbergMarquardt` with the
+    same tolerances, compiled. Any optimistix solver passed as ``solver=`` runs compiled."""
+
+    rtol: float = 1e-4
+    atol: float = 1e-6
+
+
+def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarquardt,
+                              max_steps: int):
+    """Minimise ½|r|² from ``x0``; ``jac_fn(x, *args) -> (J, r, fitted)`` is the compiled
+    Jacobian. Returns the last accepted point with its Jacobian, residual and view (so the
+    caller needs no second evaluation there), the optimistix result and the step count."""
+    dtype = np.asarray(x0).dtype
+    scale = np.asarray(scale, float)
+
+    def evaluate(z):
+        jac, r, fitted = jac_fn(jnp.asarray(z * scale, dtype), *args)
+        return np.asarray(jac, float) * scale, np.asarray(r, float), fitted
+
+    def within(diff, value):  # optimistix's Cauchy test, in the max norm
+        return np.max(np.abs(diff) / (solver.atol + solver.rtol * np.abs(value))) < 1
+
+    z = np.asarray(x0, float) / scale
+    jac, r, fitted = evaluate(z)
+    steps, step_size = 1, 1.0
+    result = optx.RESULTS.nonlinear_max_steps_reached
+    w, v = np.linalg.eigh(jac.T @ jac)
+    grad = jac.T @ r
+    while steps < max_steps and step_size > np.finfo(dtype).eps:
+        # the damped Gauss–Newton step: (JᵀJ + I/step_size) δ = −Jᵀr
+        delta = -(v @ ((v.T @ grad) / (np.maximum(w, 0.0) + 1.0 / step_size)))
+        jac_t, r_t, fitted_t = evaluate(z + delta)
+        steps += 1
+        predicted = float(grad @ delta + 0.5 * np.sum((jac @ delta) ** 2))
+        change = 0.5 * float(r_t @ r_t - r @ r)
+        accept = bool(np.isfinite(change)) and change <= 0.01 * predicted
+        good = accept and predicted < 0 and change < 0.99 * predicted
+        step_size *= 3.5 if good else 1.0 if accept else 0.25
+        if accept:
+            done = within(delta, z + delta) and within(r_t - r, r_t)
+            z, jac, r, fitted = z + delta, jac_t, r_t, fitted_t
+            if done:
+                result = optx.RESULTS.successful
+                break
+            w, v = np.linalg.eigh(jac.T @ jac)
+            grad = jac.T @ r
+    return z * scale, jac / scale, r, fitted, result, steps
+
+
 @functools.cache
 def _compiled(problem: Problem, names: tuple):
     """The cost of every global start (one vmapped program), and the refinement of one
     start (run once per kept start: under vmap, the solver's branches would all run),
-    which drives three programs: the Jacobian with the residual and the camera's view,
-    the solver's loop, and the reported values with their gradients."""
+    which drives the Jacobian's program (with the residual and the camera's view) —
+    through the host's Levenberg–Marquardt, or around an optimistix solver's compiled
+    loop — and the reported values' program with their gradients."""
     residual = _residual_fn(problem)
     with_view = _residual_and_view(problem)
     spec = _spec_from(problem.spec)
@@ -283,22 +350,27 @@ def _compiled(problem: Problem, names: tuple):
     jac_fn = jax.jit(jacobian, compiler_options=options)
     lm_fn = jax.jit(levenberg_marquardt, compiler_options=options)
     derived_fn = jax.jit(derived)
+    host = isinstance(problem.solver, HostLevenbergMarquardt)
 
     def refine(x0, data, target, weight, fixed):
-        # Three programs rather than one: the Jacobian's serves both the scaling at the
-        # start and the covariance at the end (one program would hold, and compile, the
-        # model's Jacobian three times: at the start, in the solver's loop, at the end).
-        # The scaling: the Jacobian's columns start with equal norms, since the solver's
-        # damping is isotropic, and a pixel, a degree and a log-thickness differ in
-        # leverage by orders of magnitude (Marquardt's scaling, fixed at the start).
-        jac0 = jac_fn(x0, data, target, weight, fixed)[0]
-        norms = jnp.sqrt(jnp.sum(jac0 * jac0, axis=0))
-        scale = 1.0 / jnp.where(norms > 1e-12 * jnp.max(norms), norms, jnp.max(norms))
-        x, result, steps = lm_fn(x0, scale, data, target, weight, fixed)
-        jac, r, fitted = jac_fn(x, data, target, weight, fixed)
-        values, djac = derived_fn(x, data, fixed)
-        return dict(x=x, result=result, steps=steps, cost=jnp.sum(r**2), jac=jac, r=r,
-                    derived=values, djac=djac, fitted=fitted)
+        # The Jacobian's program serves the scaling at the start, every step of the host's
+        # solver and the covariance at the end. The scaling: the Jacobian's columns start
+        # with equal norms, since the solver's damping is isotropic, and a pixel, a degree
+        # and a log-thickness differ in leverage by orders of magnitude (Marquardt's
+        # scaling, fixed at the start).
+        args = (data, target, weight, fixed)
+        jac0 = np.asarray(jac_fn(x0, *args)[0], float)
+        norms = np.sqrt(np.sum(jac0 * jac0, axis=0))
+        scale = 1.0 / np.where(norms > 1e-12 * np.max(norms), norms, np.max(norms))
+        if host:
+            x, jac, r, fitted, result, steps = _host_levenberg_marquardt(
+                jac_fn, x0, scale, args, problem.solver, problem.max_steps)
+        else:
+            x, result, steps = lm_fn(x0, jnp.asarray(scale, jnp.asarray(x0).dtype), *args)
+            jac, r, fitted = jac_fn(x, *args)
+        values, djac = derived_fn(jnp.asarray(x, jnp.asarray(x0).dtype), data, fixed)
+        return dict(x=x, result=result, steps=steps, cost=float(np.sum(np.square(r))),
+                    jac=jac, r=r, derived=values, djac=djac, fitted=fitted)
 
     return jax.jit(start_costs), refine
 
@@ -343,9 +415,11 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
     the variance of a prior row's pseudo-observation.
     """
     camera = Camera() if camera is None else camera
-    if solver is None:
-        solver = optx.LevenbergMarquardt(rtol=1e-4, atol=1e-6)
-    if not isinstance(solver, (optx.AbstractLeastSquaresSolver, optx.AbstractMinimiser)):
+    if solver is None:  # the host's loop where a step is dear (an image), else compiled
+        solver = (HostLevenbergMarquardt() if image_shape is not None
+                  else optx.LevenbergMarquardt(rtol=1e-4, atol=1e-6))
+    if not isinstance(solver, (optx.AbstractLeastSquaresSolver, optx.AbstractMinimiser,
+                               HostLevenbergMarquardt)):
         raise ValueError(
             "solver must be an optimistix least-squares solver or minimiser, got "
             f"{type(solver).__name__}"

@@ -426,7 +426,13 @@ def wave_transmittance(microscope: Microscope, wavelength_nm, kx=0.0, ky=0.0, x_
     y = py if y_um is None else y_um
     if microscope.mode == "orthoscopic":
         kx, ky = microscope.illumination[0], microscope.illumination[1]
-    lam, kx, ky, x, y = jnp.broadcast_arrays(lam, kx, ky, x, y)
-    inside = jnp.ones(lam.shape, dtype=bool)
+    kx, ky, x, y = jnp.broadcast_arrays(kx, ky, x, y)
+    shape = jnp.broadcast_shapes(lam.shape, kx.shape)
+    kx, ky, x, y = (jnp.broadcast_to(a, shape) for a in (kx, ky, x, y))
+    # the wavelengths keep their own (broadcastable) shape, so that what depends on them
+    # alone (the dispersion of every index on the path) is evaluated once per wavelength,
+    # not once per wave: (M, 1) directions at (1, L) wavelengths cost L index evaluations
+    lam = lam.reshape((1,) * (len(shape) - lam.ndim) + lam.shape)
+    inside = jnp.ones(shape, dtype=bool)
     paths = microscope.tracer().paths(x, y, kx, ky, _Wavelengths(lam), inside)
     return coherent_intensity(paths)
