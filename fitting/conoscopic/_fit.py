@@ -384,7 +384,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         rich_spec = dict(coarse_spec)
         rich_spec.setdefault("gamma", Param(1.0, True, "log"))
         rich_spec["tone"] = Param(0.0, True, ("bounded", -0.9, 0.9))
-        _, rich, rich_spec = refine(best, coarse, rich_cam, rich_spec, _FINE_STEPS, window,
+        _, rich, rich_spec = refine(best, coarse, rich_cam, rich_spec, max_steps, window,
                                     coarse_bins)
         ratio = float(rich.costs[0] / max(best.costs[0], 1e-30))
         if camera == "rich" or ratio < 0.9:

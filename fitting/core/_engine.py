@@ -182,8 +182,6 @@ class Problem(NamedTuple):
     derive: Callable
     spec: tuple  # _params.structure(spec)
     camera: Camera
-    solver: object
-    max_steps: int
 
 
 def _spec_from(structure_):
@@ -246,11 +244,25 @@ def _with_materialised_jacobian(residual, unravel):
 
 
 class HostLevenbergMarquardt(NamedTuple):
-    """The engine's default solver: Levenberg–Marquardt driven from Python on the compiled
-    Jacobian program, with optimistix's `LevenbergMarquardt` rules (a damped Gauss–Newton
-    step, the classical trust region's accept/grow/shrink at ratios 0.01 and 0.99 by ×3.5
-    and ×0.25 from a unit step size, and the Cauchy test: every coordinate's step and every
-    residual's change below ``atol + rtol·|value|``), in the Marquardt-scaled coordinates.
+    """The engine's default solver for images: Levenberg–Marquardt driven from Python on
+    the compiled Jacobian program, in the Marquardt-scaled coordinates (the Jacobian's
+    columns of unit norm at the start). A step solves ``(JᵀJ + μI) δ = −Jᵀr``; it is
+    taken where the cost falls by at least 1 % of the fall predicted, and the damping
+    follows Nielsen's rule (K. Madsen, H. B. Nielsen, O. Tingleff, *Methods for
+    non-linear least squares problems*, 2nd ed., DTU 2004, §3.2): from ``μ = damping ·
+    max diag(JᵀJ)``, ×max(1/3, 1 − (2ρ − 1)³) after a step whose gain ratio is ρ, ×2,
+    4, 8, … after failures. (Optimistix's trust region, from μ = 1 and shrinking it only
+    after near-perfect predictions, crawled along the valleys of a figure's correlated
+    parameters: twelve steps on 128² cells for what a less damped solver does in five.)
+    Converged: optimistix's Cauchy test (every coordinate's step and every residual's
+    change below ``atol + rtol·|value|``), the statistical test below, or a predicted
+    fall below the cost's own rounding (10 ε of the dtype, relative).
+    And a statistical test beside it (``sigma_tol``, None to leave it out): the solution
+    is converged once the full Gauss–Newton step from it would lower the cost by less
+    than ``sigma_tol²`` times the cost per degree of freedom, ``gᵀ(JᵀJ)⁺g ≤ sigma_tol²
+    |r|²/dof`` — a step of less than ``sigma_tol`` standard errors (delta method, in
+    the Mahalanobis norm), far below what the data can tell. The Cauchy test, on every
+    residual, can go on for steps that move nothing one can measure.
 
     Why from the host: every step evaluates the model's Jacobian anyway (a Gauss–Newton
     solver linearises at each trial point), and a compiled loop around it would hold, and
@@ -265,13 +277,16 @@ class HostLevenbergMarquardt(NamedTuple):
 
     rtol: float = 1e-4
     atol: float = 1e-6
+    sigma_tol: float | None = 0.1
+    damping: float = 1e-3
 
 
 def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarquardt,
-                              max_steps: int):
+                              max_steps: int, at_x0):
     """Minimise ½|r|² from ``x0``; ``jac_fn(x, *args) -> (J, r, fitted)`` is the compiled
-    Jacobian. Returns the last accepted point with its Jacobian, residual and view (so the
-    caller needs no second evaluation there), the optimistix result and the step count."""
+    Jacobian, and ``at_x0`` its value at ``x0``. Returns the last accepted point with its
+    Jacobian, residual and view (so the caller needs no second evaluation there), the
+    optimistix result and the step count."""
     dtype = np.asarray(x0).dtype
     scale = np.asarray(scale, float)
 
@@ -282,22 +297,42 @@ def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarq
     def within(diff, value):  # optimistix's Cauchy test, in the max norm
         return np.max(np.abs(diff) / (solver.atol + solver.rtol * np.abs(value))) < 1
 
+    def newton_small(w, v, grad, r):  # the statistical test
+        if solver.sigma_tol is None:
+            return False
+        dof = max(int(np.count_nonzero(r)) - len(w), 1)
+        keep = w > 1e-12 * max(float(np.max(w)), 1e-300)
+        decrement = float(np.sum((v.T @ grad)[keep] ** 2 / w[keep]))
+        return decrement <= solver.sigma_tol**2 * float(r @ r) / dof
+
     z = np.asarray(x0, float) / scale
-    jac, r, fitted = evaluate(z)
-    steps, step_size = 1, 1.0
+    jac, r, fitted = np.asarray(at_x0[0], float) * scale, np.asarray(at_x0[1], float), at_x0[2]
+    steps = 1
     result = optx.RESULTS.nonlinear_max_steps_reached
-    w, v = np.linalg.eigh(jac.T @ jac)
+    hess = jac.T @ jac
+    w, v = np.linalg.eigh(hess)
     grad = jac.T @ r
-    while steps < max_steps and step_size > np.finfo(dtype).eps:
-        # the damped Gauss–Newton step: (JᵀJ + I/step_size) δ = −Jᵀr
-        delta = -(v @ ((v.T @ grad) / (np.maximum(w, 0.0) + 1.0 / step_size)))
+    if newton_small(w, v, grad, r):
+        return z * scale, jac / scale, r, fitted, optx.RESULTS.successful, steps
+    mu, nu = solver.damping * max(float(np.max(np.diag(hess))), 1e-300), 2.0
+    mu_max = mu / np.finfo(dtype).eps ** 2
+    rounding = 10 * float(np.finfo(dtype).eps)  # of ½|r|², relative, summed in the dtype
+    while steps < max_steps and mu < mu_max:
+        # the damped Gauss–Newton step: (JᵀJ + μI) δ = −Jᵀr
+        delta = -(v @ ((v.T @ grad) / (np.maximum(w, 0.0) + mu)))
+        predicted = float(grad @ delta + 0.5 * np.sum((jac @ delta) ** 2))
+        if -predicted <= rounding * float(r @ r):  # no fall left above the cost's rounding
+            result = optx.RESULTS.successful
+            break
         jac_t, r_t, fitted_t = evaluate(z + delta)
         steps += 1
-        predicted = float(grad @ delta + 0.5 * np.sum((jac @ delta) ** 2))
         change = 0.5 * float(r_t @ r_t - r @ r)
-        accept = bool(np.isfinite(change)) and change <= 0.01 * predicted
-        good = accept and predicted < 0 and change < 0.99 * predicted
-        step_size *= 3.5 if good else 1.0 if accept else 0.25
+        accept = bool(np.isfinite(change)) and predicted < 0 and change <= 0.01 * predicted
+        if accept:  # Nielsen's update: less damping the better the model predicted
+            rho = change / predicted
+            mu, nu = mu * max(1 / 3, 1 - (2 * rho - 1) ** 3), 2.0
+        else:
+            mu, nu = mu * nu, nu * 2
         if accept:
             done = within(delta, z + delta) and within(r_t - r, r_t)
             z, jac, r, fitted = z + delta, jac_t, r_t, fitted_t
@@ -306,6 +341,9 @@ def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarq
                 break
             w, v = np.linalg.eigh(jac.T @ jac)
             grad = jac.T @ r
+            if newton_small(w, v, grad, r):
+                result = optx.RESULTS.successful
+                break
     return z * scale, jac / scale, r, fitted, result, steps
 
 
@@ -329,11 +367,11 @@ def _compiled(problem: Problem, names: tuple):
         jac, (r, fitted) = _jacobian(with_view, unravel, x, (data, target, weight, fixed))
         return jac, r, fitted
 
-    def levenberg_marquardt(x0, scale, data, target, weight, fixed):
+    def levenberg_marquardt(x0, scale, data, target, weight, fixed, solver, max_steps):
         args = (data, target, weight, fixed)
         scaled = _with_materialised_jacobian(residual, lambda z: unravel(z * scale))
-        sol = optx.least_squares(scaled, problem.solver, x0 / scale, args=args,
-                                 max_steps=problem.max_steps, throw=False)
+        sol = optx.least_squares(scaled, solver, x0 / scale, args=args,
+                                 max_steps=max_steps, throw=False)
         return sol.value * scale, sol.result, sol.stats["num_steps"]
 
     def derived(x, data, fixed):
@@ -348,25 +386,26 @@ def _compiled(problem: Problem, names: tuple):
     cpu = jax.default_backend() == "cpu" and not os.environ.get("TSJAX_NO_WIDE_VECTORS")
     options = {"xla_cpu_prefer_vector_width": 512} if cpu else None
     jac_fn = jax.jit(jacobian, compiler_options=options)
-    lm_fn = jax.jit(levenberg_marquardt, compiler_options=options)
+    lm_fn = jax.jit(levenberg_marquardt, static_argnames=("solver", "max_steps"),
+                    compiler_options=options)
     derived_fn = jax.jit(derived)
-    host = isinstance(problem.solver, HostLevenbergMarquardt)
-
-    def refine(x0, data, target, weight, fixed):
+    def refine(x0, data, target, weight, fixed, solver, max_steps):
         # The Jacobian's program serves the scaling at the start, every step of the host's
         # solver and the covariance at the end. The scaling: the Jacobian's columns start
         # with equal norms, since the solver's damping is isotropic, and a pixel, a degree
         # and a log-thickness differ in leverage by orders of magnitude (Marquardt's
         # scaling, fixed at the start).
         args = (data, target, weight, fixed)
-        jac0 = np.asarray(jac_fn(x0, *args)[0], float)
+        at_x0 = jax.device_get(jac_fn(x0, *args))
+        jac0 = np.asarray(at_x0[0], float)
         norms = np.sqrt(np.sum(jac0 * jac0, axis=0))
         scale = 1.0 / np.where(norms > 1e-12 * np.max(norms), norms, np.max(norms))
-        if host:
+        if isinstance(solver, HostLevenbergMarquardt):
             x, jac, r, fitted, result, steps = _host_levenberg_marquardt(
-                jac_fn, x0, scale, args, problem.solver, problem.max_steps)
+                jac_fn, x0, scale, args, solver, max_steps, at_x0)
         else:
-            x, result, steps = lm_fn(x0, jnp.asarray(scale, jnp.asarray(x0).dtype), *args)
+            x, result, steps = lm_fn(x0, jnp.asarray(scale, jnp.asarray(x0).dtype), *args,
+                                     solver=solver, max_steps=max_steps)
             jac, r, fitted = jac_fn(x, *args)
         values, djac = derived_fn(jnp.asarray(x, jnp.asarray(x0).dtype), data, fixed)
         return dict(x=x, result=result, steps=steps, cost=float(np.sum(np.square(r))),
@@ -431,7 +470,7 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
         for n in free_names
     }
     ys0 = to_unconstrained(spec, start_values)
-    problem = Problem(model, derive, structure(spec), camera, solver, int(max_steps))
+    problem = Problem(model, derive, structure(spec), camera)
     target = jnp.asarray(target, float)
     weight = jnp.asarray(weight, float)
     names = tuple(free_names)
@@ -459,7 +498,8 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
         labels = np.asarray(basins)[order]
         _, first = np.unique(labels, return_index=True)
         order = order[np.sort(first)]  # the best start of each basin, best basin first
-    runs = [jax.device_get(refine_fn(x0[i], data, target, weight, fixed))
+    runs = [jax.device_get(refine_fn(x0[i], data, target, weight, fixed, solver,
+                                     int(max_steps)))
             for i in order[:max(1, int(n_refine))]]
     m = int(np.count_nonzero(np.asarray(weight) > 0)) * 3
     dof = max(m - len(names), 1)
