@@ -41,6 +41,8 @@ __all__ = ["fit_conoscopic"]
 
 _CENTRE_PRIOR = 0.03   # with no rim in view: the axis at the frame's centre, ± 3 % of it
 _FINE_STEPS = 12       # Levenberg–Marquardt steps on the fine grid
+_TONE_STARTS = (0.0, 0.35)  # the rich camera's trial: a plain and a vivid S-curve
+_SQUARE_FLOOR = 0.01   # px: the least start of a free blur (see `_inside`)
 _EXTRA_ROUNDS = 3      # more last-step rounds where the solver ran out of steps
 _STRUCTURED_CHI2 = 4.0  # residuals this many times the image's noise: try the rich camera
 _RANK_GRID = 48        # the global stage ranks its starts on this grid ...
@@ -351,7 +353,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     other = float(runs[1][1].costs[0] / max(best.costs[0], 1e-30)) if len(runs) == 2 else None
 
     # --- the camera the photograph needs, then the fine grid ---------------------------
-    def refine(solved, g, camera_, spec_, steps, window_=None, bins=None, solver_=solver):
+    def refine(solved, g, camera_, spec_, steps, window_=None, bins=None, solver_=solver,
+               starts_=None):
         gr_, d_, st_ = grid_data(g, window_)
         if bins is not None:
             d_.update(_wavelength_data(bins))
@@ -362,11 +365,13 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                        gr_.x, gr_.y)
         top = min(_MAX_ORDER, _resolved_orders(bins or wavelength_bins))
         gr_ = gr_._replace(weight=gr_.weight * np.clip(top + 1.0 - m, 0.0, 1.0))
-        sp = {n: Param(_inside(p.kind, solved.values[0].get(n, p.value)), p.free, p.kind)
-              for n, p in spec_.items()}
+        sp = {n: Param(_inside(p.kind, solved.values[0].get(n, p.value), p.free), p.free,
+                       p.kind) for n, p in spec_.items()}
+        n = max([np.size(v) for v in (starts_ or {}).values()] + [1])
         sol = solve(Bound(_model, st_), derive, sp, d_, jnp.asarray(gr_.image.reshape(-1, 3),
-                    float), jnp.asarray(gr_.weight.reshape(-1), float), {}, camera=camera_,
-                    solver=solver_, max_steps=steps, n_refine=1, image_shape=(g, g),
+                    float), jnp.asarray(gr_.weight.reshape(-1), float), starts_ or {},
+                    camera=camera_, solver=solver_, max_steps=steps, n_refine=n,
+                    image_shape=(g, g),
                     prior_variance=_PRIOR_SCALE**2)
         return gr_, sol, sp
 
@@ -384,8 +389,10 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         rich_spec = dict(coarse_spec)
         rich_spec.setdefault("gamma", Param(1.0, True, "log"))
         rich_spec["tone"] = Param(0.0, True, ("bounded", -0.9, 0.9))
+        # from a plain and a vivid look (the tone curve's basins: a local solver from the
+        # plain one can settle in a flatter S with the gains and matrix making up for it)
         _, rich, rich_spec = refine(best, coarse, rich_cam, rich_spec, max_steps, window,
-                                    coarse_bins)
+                                    coarse_bins, starts_={"tone": np.array(_TONE_STARTS)})
         ratio = float(rich.costs[0] / max(best.costs[0], 1e-30))
         if camera == "rich" or ratio < 0.9:
             fine_cam, fine_start = rich_cam, rich
@@ -514,16 +521,17 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     )
 
 
-def _inside(kind, value):
+def _inside(kind, value, free=True):
     """A solution's value as a start: a bounded one that rounding put on its bound moved
-    just inside it, a positive one kept positive."""
+    just inside it, a positive one kept positive, and a free square one (a blur) kept off
+    0, where its derivative (of ``u²`` in ``u``) vanishes and no solver could move it."""
     if isinstance(kind, tuple) and kind[0] == "bounded":
         eps = 1e-5 * (kind[2] - kind[1])
         return min(max(value, kind[1] + eps), kind[2] - eps)
     if kind == "log":
         return max(value, 1e-30)
     if kind == "square":
-        return max(value, 0.0)
+        return max(value, _SQUARE_FLOOR if free else 0.0)
     return value
 
 

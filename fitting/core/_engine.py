@@ -398,8 +398,12 @@ def _compiled(problem: Problem, names: tuple):
         args = (data, target, weight, fixed)
         at_x0 = jax.device_get(jac_fn(x0, *args))
         jac0 = np.asarray(at_x0[0], float)
+        # A column far weaker than the others (a blur near 0, whose u² barely moves
+        # anything) is scaled as if 10³ × weaker than the median, not 10⁸: the linear
+        # model that the scaling trusts holds only near the start.
         norms = np.sqrt(np.sum(jac0 * jac0, axis=0))
-        scale = 1.0 / np.where(norms > 1e-12 * np.max(norms), norms, np.max(norms))
+        floor = 1e-3 * np.median(norms)
+        scale = 1.0 / np.where(norms > floor, norms, floor if floor > 0 else 1.0)
         if isinstance(solver, HostLevenbergMarquardt):
             x, jac, r, fitted, result, steps = _host_levenberg_marquardt(
                 jac_fn, x0, scale, args, solver, max_steps, at_x0)
@@ -484,8 +488,9 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
             for n, v in rank_starts.items()}})
         x_rank = jnp.stack([ranked[n] for n in names], axis=-1)
     t_rank = target if rank_target is None else jnp.asarray(rank_target, float)
-    if n_starts == 1:  # nothing to rank (a refinement from a solution)
-        start_costs = np.zeros(1)
+    if n_starts == 1 or (n_refine >= n_starts and basins is None):
+        # nothing to rank: a refinement from a solution, or every start refined anyway
+        start_costs = np.zeros(n_starts)
     elif rank is not None:
         r_model, r_data, r_weight = rank
         r_costs = _compiled(problem._replace(model=r_model), names)[0]
