@@ -389,6 +389,11 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         rich_spec = dict(coarse_spec)
         rich_spec.setdefault("gamma", Param(1.0, True, "log"))
         rich_spec["tone"] = Param(0.0, True, ("bounded", -0.9, 0.9))
+        if "n_mean" in rich_spec:
+            # the mean index (material unknown) is barely fixed by a figure; a camera
+            # with a colour matrix and a tone curve can trade against it and walk it to its
+            # bound: the camera is tried with the crystal's index as the plain fit has it
+            rich_spec["n_mean"] = rich_spec["n_mean"]._replace(free=False)
         # from a plain and a vivid look (the tone curve's basins: a local solver from the
         # plain one can settle in a flatter S with the gains and matrix making up for it)
         _, rich, rich_spec = refine(best, coarse, rich_cam, rich_spec, max_steps, window,
@@ -397,6 +402,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         if camera == "rich" or ratio < 0.9:
             fine_cam, fine_start = rich_cam, rich
             fine_spec = dict(rich_spec, blur_encoded_px=spec["blur_encoded_px"])
+            if "n_mean" in spec:
+                fine_spec["n_mean"] = spec["n_mean"]
             if camera == "auto":
                 notes.append(f"camera: the simple model left structured residuals (χ² "
                              f"{quality.chi2_reduced:.3g} × the noise); a colour matrix and "
@@ -416,13 +423,18 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     # below its error, and the fine grid's steps are the fit's dearest)
     fine_solver = solver if solver is not None else HostLevenbergMarquardt(rtol=1e-3,
                                                                            atol=1e-5)
-    gr_final, final, spec_final = refine(fine_start, grid, fine_cam, fine_spec, _FINE_STEPS,
+    # the budget in steps of the dearest grid's cost: a small grid's steps are cheap
+    fine_steps = max(_FINE_STEPS, int(_FINE_STEPS * (_working.GRIDS[-1] / grid) ** 2))
+    gr_final, final, spec_final = refine(fine_start, grid, fine_cam, fine_spec, fine_steps,
                                          solver_=fine_solver)
     for _ in range(_EXTRA_ROUNDS):
         if successful(final.results[0]):
             break
-        _, again, _ = refine(final, grid, fine_cam, spec_final, _FINE_STEPS,
-                             solver_=fine_solver)
+        # a round goes on from where the last one stopped, its damping too
+        again_solver = (fine_solver._replace(damping=final.damping[0])
+                        if isinstance(fine_solver, HostLevenbergMarquardt) else fine_solver)
+        _, again, _ = refine(final, grid, fine_cam, spec_final, fine_steps,
+                             solver_=again_solver)
         stalled = again.costs[0] >= final.costs[0] * (1 - 1e-4)
         if again.costs[0] <= final.costs[0]:
             final = again

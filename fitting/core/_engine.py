@@ -313,7 +313,8 @@ def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarq
     w, v = np.linalg.eigh(hess)
     grad = jac.T @ r
     if newton_small(w, v, grad, r):
-        return z * scale, jac / scale, r, fitted, optx.RESULTS.successful, steps
+        return (z * scale, jac / scale, r, fitted, optx.RESULTS.successful, steps,
+                solver.damping)
     mu, nu = solver.damping * max(float(np.max(np.diag(hess))), 1e-300), 2.0
     mu_max = mu / np.finfo(dtype).eps ** 2
     rounding = 10 * float(np.finfo(dtype).eps)  # of ½|r|², relative, summed in the dtype
@@ -344,7 +345,8 @@ def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarq
             if newton_small(w, v, grad, r):
                 result = optx.RESULTS.successful
                 break
-    return z * scale, jac / scale, r, fitted, result, steps
+    damping = mu / max(float(np.max(np.diag(jac.T @ jac))), 1e-300)
+    return z * scale, jac / scale, r, fitted, result, steps, damping
 
 
 @functools.cache
@@ -405,15 +407,17 @@ def _compiled(problem: Problem, names: tuple):
         floor = 1e-3 * np.median(norms)
         scale = 1.0 / np.where(norms > floor, norms, floor if floor > 0 else 1.0)
         if isinstance(solver, HostLevenbergMarquardt):
-            x, jac, r, fitted, result, steps = _host_levenberg_marquardt(
+            x, jac, r, fitted, result, steps, damping = _host_levenberg_marquardt(
                 jac_fn, x0, scale, args, solver, max_steps, at_x0)
         else:
             x, result, steps = lm_fn(x0, jnp.asarray(scale, jnp.asarray(x0).dtype), *args,
                                      solver=solver, max_steps=max_steps)
             jac, r, fitted = jac_fn(x, *args)
+            damping = None
         values, djac = derived_fn(jnp.asarray(x, jnp.asarray(x0).dtype), data, fixed)
         return dict(x=x, result=result, steps=steps, cost=float(np.sum(np.square(r))),
-                    jac=jac, r=r, derived=values, djac=djac, fitted=fitted)
+                    jac=jac, r=r, derived=values, djac=djac, fitted=fitted,
+                    damping=damping)
 
     return jax.jit(start_costs), refine
 
@@ -430,6 +434,8 @@ class Solved(NamedTuple):
     dof: int
     start_costs: np.ndarray
     fitted: list[np.ndarray]  # the camera's view of each solution, (M, 3)
+    damping: list             # the host solver's last relative damping (None otherwise):
+    #                           a continuation from the solution may start from it
 
 
 def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: dict,
@@ -531,7 +537,7 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
     return Solved(values, derived, sigma, np.array([float(o["cost"]) for o in runs]),
                   [o["result"] for o in runs],
                   np.array([int(o["steps"]) for o in runs]), dof, start_costs,
-                  [np.asarray(o["fitted"]) for o in runs])
+                  [np.asarray(o["fitted"]) for o in runs], [o["damping"] for o in runs])
 
 
 def result_message(result) -> str:
