@@ -221,20 +221,21 @@ def bench_identify(n, grains=3):
 
 
 # the README's figures for the photographs, asserted by --check
-PHOTO_TARGETS = dict(tilt_median=0.5, tilt_p90=1.5, coverage=0.8, clipped_max=2.0)
+PHOTO_TARGETS = dict(tilt_median=0.5, tilt_p90=1.5, coverage=0.8, clipped_max=2.0,
+                     time_median=10.0)
 # the stacks' figures as the README reports them over seeds 100–129, 200–229, 300–329 (not
 # yet issue 13's targets: the right order ≥ 95 % and p90 ≤ 10 % are not met): ``--check``
 # keeps them from sliding back
 STACK_FLOORS = dict(median=0.02, right_order=0.75, coverage=0.85, every_wrong_flagged=1.0)
 
 
-def bench_photographs(n, seed=0, check=False):
+def bench_photographs(n, seed=0, check=False, kinds=("outside", "clipped")):
     sys.path.insert(0, str(_HERE.parent / "tests"))
     from photographs import conoscopic_photograph
 
     rows = []
     for i in range(n):
-        kind = ("outside", "clipped")[i % 2]
+        kind = kinds[i % len(kinds)]
         img, truth = conoscopic_photograph(kind, seed + i)
         known = dict(thickness_um=truth["thickness_um"]) if kind == "outside" else {}
         t = time.perf_counter()
@@ -256,9 +257,10 @@ def bench_photographs(n, seed=0, check=False):
     clipped = a[:, 0] == 1
     out = dict(tilt_median=float(np.median(a[:, 1])), tilt_p90=float(np.percentile(a[:, 1], 90)),
                coverage=float(a[:, 4].mean()),
-               clipped_max=float(a[clipped, 1].max()) if clipped.any() else 0.0)
-    print(f"photographs ({n}: aperture outside the frame with thickness known / clipped rim "
-          f"with the melatope near it; material known): tilt error median "
+               clipped_max=float(a[clipped, 1].max()) if clipped.any() else 0.0,
+               time_median=float(np.median(times)))
+    print(f"photographs ({n}: {' / '.join(kinds)}; the thickness known where the aperture is "
+          f"outside the frame; material known): tilt error median "
           f"{out['tilt_median']:.3f}° p90 {out['tilt_p90']:.3f}°; azimuth error (tilt ≥ 3°) "
           f"median {np.median(a[tilted, 2]) if tilted.any() else 0:.3f}°; within 3 σ "
           f"{100 * out['coverage']:.0f} %; clipped worst {out['clipped_max']:.2f}°; believed "
@@ -325,6 +327,9 @@ def main():
     parser.add_argument("--photographs", type=int, default=30)
     parser.add_argument("--stacks", type=int, default=30,
                         help="orthoscopic stacks as cameras give them")
+    parser.add_argument("--photograph-kinds", default="outside,clipped",
+                        help="kinds of tests/photographs.py figures, in turn: outside, "
+                             "clipped, whole")
     parser.add_argument("--seed", type=int, default=0,
                         help="the photographs' and stacks' first seed")
     parser.add_argument("--check", action="store_true",
@@ -332,7 +337,8 @@ def main():
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=tsjax.ValidRangeWarning)
     if args.photographs:
-        bench_photographs(args.photographs, args.seed, args.check)
+        bench_photographs(args.photographs, args.seed, args.check,
+                          tuple(args.photograph_kinds.split(",")))
     if args.stacks:
         bench_stacks(args.stacks, args.seed, args.check)
     if args.orthoscopic:

@@ -383,6 +383,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     quality = quality_of(gr, best, coarse_spec)
     structured = quality.verdict != "good" or quality.chi2_reduced > _STRUCTURED_CHI2
     fine_cam, fine_spec, fine_start = cam, spec, best
+    rich = None
     if camera == "rich" or (camera == "auto" and structured):
         # on the coarse grid (cheap): does a colour matrix with tone curves explain it?
         rich_cam = Camera("matrix", bool(background), robust)
@@ -448,6 +449,19 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
 
     params = dict(final.derived[0])
     sigma = dict(final.sigma[0])
+    if rich is not None:
+        # the camera's model is itself uncertain: where both were fitted (on the coarse
+        # grid, from the same start), half the two cameras' difference is in the errors
+        for k, v_rich in rich.derived[0].items():
+            if k in sigma and k in best.derived[0] and k != "polarizer_deg":
+                d = v_rich - best.derived[0][k]
+                if k == "azimuth_deg":
+                    d = (d + 180.0) % 360.0 - 180.0
+                sigma[k] = math.hypot(sigma[k], 0.5 * d)
+        notes.append("errors: with half the difference between the simple and the rich "
+                     "camera's solutions on the coarse grid (tilt "
+                     f"{abs(rich.derived[0]['tilt_deg'] - best.derived[0]['tilt_deg']):.2g}° "
+                     "apart)")
     alternatives, seen = [], [final.derived[0]]
     for i in range(1, len(best.costs)):
         if all(_distinct(b, best.derived[i]) for b in seen):
