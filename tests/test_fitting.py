@@ -540,16 +540,22 @@ def _toy_target(values, x):
     return _engine.camera_response(_toy_model(values, {"x": x}), values, None, None, camera)[0]
 
 
-def _toy_solve(target, starts=TOY_START):
+def _toy_solve(target, starts=TOY_START, solver=None, max_steps=80):
     x = jnp.linspace(0.0, 1.0, 200)
     return _engine.solve(_toy_model, _toy_derive, TOY_SPEC, {"x": x}, target,
-                         jnp.ones(200), starts, camera=_engine.Camera("none", False))
+                         jnp.ones(200), starts, camera=_engine.Camera("none", False),
+                         solver=solver, max_steps=max_steps)
 
 
-def test_engine_recovers_parameters_from_a_perturbed_start():
+# the default for a few colours (optimistix's, compiled) and for images (the host's loop)
+SOLVERS = [None, _engine.HostLevenbergMarquardt()]
+
+
+@pytest.mark.parametrize("solver", SOLVERS, ids=["optimistix", "host"])
+def test_engine_recovers_parameters_from_a_perturbed_start(solver):
     x = jnp.linspace(0.0, 1.0, 200)
     truth = {k: p.value for k, p in TOY_SPEC.items()}
-    out = _toy_solve(_toy_target(truth, x))
+    out = _toy_solve(_toy_target(truth, x), solver=solver)
     assert _engine.successful(out.results[0]), _engine.result_message(out.results[0])
     for k, v in truth.items():
         assert out.values[0][k] == pytest.approx(v, rel=1e-6, abs=1e-6), k
@@ -568,6 +574,30 @@ def test_engine_uncertainties_match_the_scatter_of_noisy_fits():
         sigma = np.mean([f.sigma[0][k] for f in fits])
         assert 0.7 < np.std(estimates) / sigma < 1.4, (k, np.std(estimates), sigma)
         assert abs(np.mean(estimates) - truth[k]) < 4 * sigma / math.sqrt(len(fits))
+
+
+def test_host_solver_agrees_with_optimistix_within_a_tenth_of_the_errors():
+    """On noisy data the host's Levenberg–Marquardt stops once a full Gauss–Newton step
+    is below 0.1 standard errors: it lands where optimistix's (run to its strict Cauchy
+    test) does, well within the errors, and each stops on its own test."""
+    x = jnp.linspace(0.0, 1.0, 200)
+    truth = {k: p.value for k, p in TOY_SPEC.items()}
+    rng = np.random.default_rng(3)
+    target = np.asarray(_toy_target(truth, x)) + 0.01 * rng.standard_normal((200, 3))
+    host = _toy_solve(target, solver=_engine.HostLevenbergMarquardt())
+    ref = _toy_solve(target, solver=optx.LevenbergMarquardt(rtol=1e-8, atol=1e-10),
+                     max_steps=500)
+    assert _engine.successful(host.results[0]) and _engine.successful(ref.results[0])
+    for k in ("decay", "phase_deg", "scale", "offset"):
+        assert abs(host.derived[0][k] - ref.derived[0][k]) < 0.15 * ref.sigma[0][k], k
+    assert host.costs[0] <= ref.costs[0] * (1 + 0.01 * 4 / host.dof) + 1e-12
+    assert host.damping[0] is not None and ref.damping[0] is None
+    # out of steps: said so, and the last accepted point (not a trial) comes back
+    short = _toy_solve(target, solver=_engine.HostLevenbergMarquardt(sigma_tol=None),
+                       max_steps=5)
+    assert not _engine.successful(short.results[0]) and short.steps[0] == 5
+    start = _toy_solve(target, solver=_engine.HostLevenbergMarquardt(), max_steps=1)
+    assert short.costs[0] < start.costs[0]
 
 
 def test_engine_keeps_the_best_start_of_each_basin():
