@@ -43,6 +43,7 @@ _CENTRE_PRIOR = 0.03   # with no rim in view: the axis at the frame's centre, ±
 _FINE_STEPS = 12       # Levenberg–Marquardt steps on the fine grid
 _TONE_STARTS = (0.0, 0.35)  # the rich camera's trial: a plain and a vivid S-curve
 _SQUARE_FLOOR = 0.01   # px: the least start of a free blur (see `_inside`)
+_CAMERA_SPREAD_MAX = 10.0  # the two cameras' half-difference counted up to this many σ
 _EXTRA_ROUNDS = 3      # more last-step rounds where the solver ran out of steps
 _STRUCTURED_CHI2 = 4.0  # residuals this many times the image's noise: try the rich camera
 _RANK_GRID = 48        # the global stage ranks its starts on this grid ...
@@ -451,17 +452,21 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     sigma = dict(final.sigma[0])
     if rich is not None:
         # the camera's model is itself uncertain: where both were fitted (on the coarse
-        # grid, from the same start), half the two cameras' difference is in the errors
+        # grid, from the same start), half the two cameras' difference is in the errors —
+        # unless it is many times the errors: then the simple camera sits in another
+        # basin, which the rich one's better fit has already rejected
+        apart = abs(rich.derived[0]["tilt_deg"] - best.derived[0]["tilt_deg"])
+        counted = 0.5 * apart <= _CAMERA_SPREAD_MAX * sigma.get("tilt_deg", 0.0)
         for k, v_rich in rich.derived[0].items():
-            if k in sigma and k in best.derived[0] and k != "polarizer_deg":
+            if counted and k in sigma and k in best.derived[0] and k != "polarizer_deg":
                 d = v_rich - best.derived[0][k]
                 if k == "azimuth_deg":
                     d = (d + 180.0) % 360.0 - 180.0
                 sigma[k] = math.hypot(sigma[k], 0.5 * d)
-        notes.append("errors: with half the difference between the simple and the rich "
-                     "camera's solutions on the coarse grid (tilt "
-                     f"{abs(rich.derived[0]['tilt_deg'] - best.derived[0]['tilt_deg']):.2g}° "
-                     "apart)")
+        notes.append(f"errors: {'with' if counted else 'without'} half the difference "
+                     "between the simple and the rich camera's solutions on the coarse "
+                     f"grid (tilt {apart:.2g}° apart"
+                     f"{'' if counted else ': another basin, not a camera-model error'})")
     alternatives, seen = [], [final.derived[0]]
     for i in range(1, len(best.costs)):
         if all(_distinct(b, best.derived[i]) for b in seen):
