@@ -254,15 +254,16 @@ class HostLevenbergMarquardt(NamedTuple):
     4, 8, … after failures. (Optimistix's trust region, from μ = 1 and shrinking it only
     after near-perfect predictions, crawled along the valleys of a figure's correlated
     parameters: twelve steps on 128² cells for what a less damped solver does in five.)
-    Converged: optimistix's Cauchy test (every coordinate's step and every residual's
-    change below ``atol + rtol·|value|``), the statistical test below, or a predicted
-    fall below the cost's own rounding (10 ε of the dtype, relative).
-    And a statistical test beside it (``sigma_tol``, None to leave it out): the solution
-    is converged once the full Gauss–Newton step from it would lower the cost by less
-    than ``sigma_tol²`` times the cost per degree of freedom, ``gᵀ(JᵀJ)⁺g ≤ sigma_tol²
-    |r|²/dof`` — a step of less than ``sigma_tol`` standard errors (delta method, in
-    the Mahalanobis norm), far below what the data can tell. The Cauchy test, on every
-    residual, can go on for steps that move nothing one can measure.
+    Converged, at an accepted point, on any of three tests: optimistix's Cauchy test
+    (every coordinate's step and every residual's change below ``atol + rtol·|value|``);
+    a statistical one (``sigma_tol``, None to leave it out): the full Gauss–Newton step
+    from the point would lower the cost by less than ``sigma_tol²`` times the cost per
+    degree of freedom, ``gᵀ(JᵀJ)⁺g ≤ sigma_tol² |r|²/dof`` — a step of less than
+    ``sigma_tol`` standard errors (delta method, Mahalanobis norm), far below what the
+    data can tell, where the Cauchy test, on every residual, can go on for steps that move
+    nothing one can measure; or that full step's predicted fall below the cost's own
+    rounding (10 ε of the dtype, relative). A solver whose damped steps keep failing
+    (μ grown by 1/ε²) or that runs out of steps is not converged.
 
     Why from the host: every step evaluates the model's Jacobian anyway (a Gauss–Newton
     solver linearises at each trial point), and a compiled loop around it would hold, and
@@ -297,12 +298,16 @@ def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarq
     def within(diff, value):  # optimistix's Cauchy test, in the max norm
         return np.max(np.abs(diff) / (solver.atol + solver.rtol * np.abs(value))) < 1
 
-    def newton_small(w, v, grad, r):  # the statistical test
+    rounding = 10 * float(np.finfo(dtype).eps)  # of |r|², relative, summed in the dtype
+
+    def newton_small(w, v, grad, r):  # the statistical test, and the rounding floor
+        keep = w > 1e-12 * max(float(np.max(w)), 1e-300)
+        decrement = float(np.sum((v.T @ grad)[keep] ** 2 / w[keep]))  # 2 × the full fall
+        if decrement <= rounding * float(r @ r):
+            return True
         if solver.sigma_tol is None:
             return False
         dof = max(int(np.count_nonzero(r)) - len(w), 1)
-        keep = w > 1e-12 * max(float(np.max(w)), 1e-300)
-        decrement = float(np.sum((v.T @ grad)[keep] ** 2 / w[keep]))
         return decrement <= solver.sigma_tol**2 * float(r @ r) / dof
 
     z = np.asarray(x0, float) / scale
@@ -317,14 +322,10 @@ def _host_levenberg_marquardt(jac_fn, x0, scale, args, solver: HostLevenbergMarq
                 solver.damping)
     mu, nu = solver.damping * max(float(np.max(np.diag(hess))), 1e-300), 2.0
     mu_max = mu / np.finfo(dtype).eps ** 2
-    rounding = 10 * float(np.finfo(dtype).eps)  # of ½|r|², relative, summed in the dtype
     while steps < max_steps and mu < mu_max:
         # the damped Gauss–Newton step: (JᵀJ + μI) δ = −Jᵀr
         delta = -(v @ ((v.T @ grad) / (np.maximum(w, 0.0) + mu)))
         predicted = float(grad @ delta + 0.5 * np.sum((jac @ delta) ** 2))
-        if -predicted <= rounding * float(r @ r):  # no fall left above the cost's rounding
-            result = optx.RESULTS.successful
-            break
         jac_t, r_t, fitted_t = evaluate(z + delta)
         steps += 1
         change = 0.5 * float(r_t @ r_t - r @ r)
