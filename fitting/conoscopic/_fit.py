@@ -84,7 +84,9 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             direction relative to the polariser); with one and ``material=None``, the
             optic sign is decided by fitting both signs.
         mask: (H, W) boolean or weights: the region of interest.
-        solver: any optimistix least-squares solver (default Levenberg–Marquardt).
+        solver: any optimistix least-squares solver, run compiled (default: the engine's
+            Levenberg–Marquardt, run from Python on the compiled Jacobian,
+            `fitting.core._engine.HostLevenbergMarquardt`).
         colour: the camera's colour model, ``"gains"`` (per channel) or ``"matrix"``
             (3 × 3), solved in closed form.
         gamma: fit a tone curve ``pred^γ`` (for photographs whose decoding is not sRGB).
@@ -121,7 +123,10 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         χ² against the image's own noise, a verdict) and ``geometry`` (the rim in view,
         the working grid). ``success`` is False, with the reason in ``message``, where the
         solver failed or the answer is not believable. Standard errors are the sandwich
-        of `fitting.core._quality` (correlated residuals), never below the delta method's.
+        of `fitting.core._quality` (correlated residuals), never below the delta method's,
+        and, where the rich camera was tried, with half the difference between the two
+        cameras' coarse solutions in quadrature (the camera's model error; not counted
+        above 10 σ, where the simple camera sits in another basin; the notes say which).
     """
     img = as_target(image)
     h0, w0 = img.shape[:2]
