@@ -124,12 +124,9 @@ def capture_problem(monkeypatch, module, fit, *args, **kwargs):
 
 def make_problem(seen):
     """The engine's static `Problem` for what a fit handed it."""
-    fields = dict(model=seen["model"], derive=seen["derive"],
-                  spec=_params.structure(seen["spec"]),
-                  camera=seen["options"].get("camera") or _engine.Camera(),
-                  solver=optx.LevenbergMarquardt(rtol=1e-4, atol=1e-6), max_steps=1,
-                  n_refine=1)
-    return _engine.Problem(**{k: v for k, v in fields.items() if k in _engine.Problem._fields})
+    return _engine.Problem(model=seen["model"], derive=seen["derive"],
+                           spec=_params.structure(seen["spec"]),
+                           camera=seen["options"].get("camera") or _engine.Camera())
 
 
 def residual_of(seen):

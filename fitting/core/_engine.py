@@ -457,6 +457,11 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
     optionally ranks with another model and data (a coarser grid, fewer wavelengths:
     ``rank_target`` is then that model's target).
 
+    ``solver``: None for the default — `HostLevenbergMarquardt` where the target is an
+    image (``image_shape`` given), optimistix's `LevenbergMarquardt` (rtol 1e-4, atol
+    1e-6), compiled, otherwise —, a `HostLevenbergMarquardt`, or any optimistix
+    least-squares solver or minimiser (compiled). ``max_steps``: its step budget.
+
     Standard errors: the delta method ``s² (JᵀJ)⁻¹`` (``s² = cost / dof``); where the
     target is an image (``image_shape`` = (H, W), its samples row-major), the larger of
     that and the spatial HAC sandwich (`fitting.core._quality.sandwich_covariance`, a Bartlett

@@ -58,6 +58,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 __all__ = ["BiaxialEntry", "BIAXIAL_MINERALS", "CompositionSeries", "SERIES", "ALIASES",
            "two_v_z_deg"]
 
@@ -167,12 +169,8 @@ class CompositionSeries(NamedTuple):
 
 
 def _interp(x, xs, ys) -> float:
-    if x <= xs[0]:
-        return float(ys[0])
-    for x0, x1, y0, y1 in zip(xs, xs[1:], ys, ys[1:], strict=False):
-        if x <= x1:
-            return float(y0 + (y1 - y0) * (x - x0) / (x1 - x0))
-    return float(ys[-1])
+    """Linear between the rows, the end rows beyond them (plain floats)."""
+    return float(np.interp(x, xs, ys))
 
 
 # ---- Composition series ------------------------------------------------------------------
