@@ -4,6 +4,8 @@ through tsjax, the residual, and the colour curve at 45° the orders are read fr
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 
 import jax
@@ -112,5 +114,11 @@ def _curve(data, setup, max_retardation_nm):
     # one image: the slow or c-axis direction turned to 45° from the polariser at 0
     d1 = dict(data, stage_deg=jnp.asarray([45.0]), polarizer_deg=jnp.zeros(1),
               has_plate=jnp.zeros(1), illumination=jnp.zeros((1, 2)))
-    f = jax.jit(jax.vmap(lambda u: _model(u, d1, one)[0]))
-    return jnp.asarray(values), f(jnp.asarray(us)), gap
+    return jnp.asarray(values), _curve_colours(jnp.asarray(us), d1, one), gap
+
+
+@functools.partial(jax.jit, static_argnums=2)
+def _curve_colours(us, data, setup: _Setup):
+    """`_model`'s first colour at each of ``us`` (one compiled program per setup: the
+    thickness scan calls `_curve` at every factor it tries, with new data each time)."""
+    return jax.vmap(lambda u: _model(u, data, setup)[0])(us)
