@@ -5,7 +5,6 @@ through tsjax, the residual, and the colour curve at 45° the orders are read fr
 from __future__ import annotations
 
 import functools
-
 from dataclasses import dataclass
 
 import jax

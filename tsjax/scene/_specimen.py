@@ -1,4 +1,4 @@
-"""What is looked at: sections of uniaxial crystals, and plates of biaxial ones."""
+"""What is looked at: plates, wedges and grain sections of uniaxial and biaxial crystals."""
 
 from __future__ import annotations
 
@@ -290,19 +290,31 @@ class Wedge(Specimen):
 
 class GrainSection(Specimen):
     """A polycrystalline section: a label image of grains over the field of view, each grain
-    with its own material and optic axis, and a thickness (uniform or a map).
+    with its own material and orientation, and a thickness (uniform or a map).
 
     Arguments:
         labels: (h, w) integer grain index of each cell of a grid over the field of view
             (row 0 at the top, +y up), independent of the rendered image's resolution.
         width_um: the width of that grid in µm (its height follows from its aspect).
-        tilt_deg, azimuth_deg: (G,) optic axis of each grain, degrees.
-        grain_materials: a tuple of `UniaxialMaterial`s (one mineral, or several).
+        tilt_deg, azimuth_deg: (G,) optic axis of each grain, degrees (the uniaxial
+            grains'; ignored for biaxial ones).
+        grain_materials: a tuple of `UniaxialMaterial`s and `BiaxialMaterial`s (one
+            mineral, or several: a rock of mixed phases).
         material_index: (G,) which of them each grain is made of (needed for several).
         thickness_um: a scalar, or an (h, w) map over the same grid, in µm.
+        orientation: (G, 3, 3), where any material is biaxial: each grain's indicatrix
+            axes X, Y, Z as the columns of a rotation, as `Plate`'s ``orientation`` (the
+            biaxial grains'; ignored for uniaxial ones). Each must be finite,
+            orthonormal (to 1e-5) and right-handed.
 
     Points beyond the grid (the corners of a field turned by the stage) take the nearest
     border cell.
+
+    A section with a biaxial material is rendered with the biaxial physics throughout:
+    its uniaxial grains enter as biaxial crystals with two equal indices (n_α = n_β = n_o
+    and Z along c where n_e > n_o, n_β = n_γ = n_o and X along c where n_e < n_o, at each
+    wavelength), which gives the uniaxial results (the tests check it), more slowly. A
+    section of uniaxial grains only keeps the uniaxial physics and its speed.
     """
 
     labels: jax.Array
@@ -312,6 +324,7 @@ class GrainSection(Specimen):
     grain_materials: tuple = eqx.field(default=())
     material_index: jax.Array | None = None
     thickness_um: jax.Array = eqx.field(converter=as_float_array, default=30.0)
+    orientation: jax.Array | None = eqx.field(converter=_as_rotation, default=None)
 
     def __check_init__(self):
         labels = self.labels
@@ -323,13 +336,27 @@ class GrainSection(Specimen):
         if self.tilt_deg.ndim != 1 or self.azimuth_deg.shape != g:
             raise ValueError("tilt_deg and azimuth_deg must be 1-D arrays, one per grain")
         if not self.grain_materials or not all(
-            isinstance(m, UniaxialMaterial) for m in self.grain_materials
+            isinstance(m, (UniaxialMaterial, BiaxialMaterial)) for m in self.grain_materials
         ):
-            raise ValueError("grain_materials must be a non-empty tuple of UniaxialMaterial")
+            raise ValueError("grain_materials must be a non-empty tuple of UniaxialMaterial "
+                             "and BiaxialMaterial")
         if len(self.grain_materials) > 1 and (
             self.material_index is None or self.material_index.shape != g
         ):
             raise ValueError("material_index must give one of grain_materials per grain")
+        if self.biaxial:
+            r = self.orientation
+            if r is None or r.shape != g + (3, 3):
+                raise ValueError(
+                    f"orientation must be a ({g[0]}, 3, 3) array of rotations (one per grain) "
+                    "where grain_materials holds a BiaxialMaterial, got "
+                    f"{None if r is None else r.shape}")
+            if not isinstance(r, jax.core.Tracer):
+                for k in range(g[0]):
+                    check_rotation(f"orientation[{k}]", r[k])
+        elif self.orientation is not None:
+            raise ValueError("orientation is for sections with a BiaxialMaterial; orient "
+                             "uniaxial grains by tilt_deg and azimuth_deg")
         if self.thickness_um.ndim not in (0, 2) or (
             self.thickness_um.ndim == 2 and self.thickness_um.shape != labels.shape
         ):
@@ -343,47 +370,103 @@ class GrainSection(Specimen):
             if lo < 0 or hi >= g[0]:
                 raise ValueError(f"labels must index the {g[0]} grains, got {lo}..{hi}")
 
+    @property
+    def biaxial(self) -> bool:
+        """Whether any grain's material is a `BiaxialMaterial` (static: the section is
+        then rendered with the biaxial physics)."""
+        return any(isinstance(m, BiaxialMaterial) for m in self.grain_materials)
+
     def local(self, x_um, y_um, wavelength_nm):
         h, w = self.labels.shape
         height = self.width_um * (h / w)
         col = _cell_index(x_um, self.width_um, w)
         row = _cell_index(height - y_um, height, h)
         grain = self.labels[row, col]
-        if len(self.grain_materials) == 1:
-            m = self.grain_materials[0]
-            n_o, n_e = m.n_o(wavelength_nm), m.n_e(wavelength_nm)
-        else:
-            which = self.material_index[grain]
-            n_o = jnp.choose(which, [m.n_o(wavelength_nm) for m in self.grain_materials],
-                             mode="clip")
-            n_e = jnp.choose(which, [m.n_e(wavelength_nm) for m in self.grain_materials],
-                             mode="clip")
         d = self.thickness_um if self.thickness_um.ndim == 0 else self.thickness_um[row, col]
-        return Local(n_o, n_e, self.tilt_deg[grain], self.azimuth_deg[grain], d)
+        which = None if len(self.grain_materials) == 1 else self.material_index[grain]
+
+        def pick(values):  # one value per material → the ray's grain's
+            return values[0] if which is None else jnp.choose(which, values, mode="clip")
+
+        def uniaxial_indices(m):  # a biaxial material's n_β stands in (unused there)
+            if isinstance(m, BiaxialMaterial):
+                n_b = m.n_beta(wavelength_nm)
+                return n_b, n_b
+            return m.n_o(wavelength_nm), m.n_e(wavelength_nm)
+
+        n_o, n_e = (pick(list(v)) for v in zip(
+            *(uniaxial_indices(m) for m in self.grain_materials), strict=True))
+        if not self.biaxial:
+            return Local(n_o, n_e, self.tilt_deg[grain], self.azimuth_deg[grain], d)
+        # the uniaxial grains as biaxial crystals with two equal indices
+        dtype = jnp.result_type(wavelength_nm)
+        t = jnp.deg2rad(self.tilt_deg[grain]).astype(dtype)
+        a = jnp.deg2rad(self.azimuth_deg[grain]).astype(dtype)
+        ct, st, ca, sa = jnp.cos(t), jnp.sin(t), jnp.cos(a), jnp.sin(a)
+        c = jnp.stack([st * ca, st * sa, ct], -1)
+        e_t = jnp.stack([ct * ca, ct * sa, -st], -1)
+        e_a = jnp.stack([-sa, ca, jnp.zeros_like(sa)], -1)
+        positive = (n_e >= n_o)[..., None, None]
+        r_uni = jnp.where(positive, jnp.stack([e_t, e_a, c], -1), jnp.stack([c, e_t, e_a], -1))
+        kinds = jnp.asarray([isinstance(m, BiaxialMaterial) for m in self.grain_materials])
+        is_biaxial = kinds[0] if which is None else kinds[which]
+        r = jnp.where(jnp.asarray(is_biaxial)[..., None, None],
+                      self.orientation.astype(dtype)[grain], r_uni)
+        uni = (jnp.minimum(n_o, n_e), n_o, jnp.maximum(n_o, n_e))
+        indices = []
+        for k in range(3):
+            per = [m.indices(wavelength_nm)[k] if isinstance(m, BiaxialMaterial) else uni[k]
+                   for m in self.grain_materials]
+            if which is None:
+                indices.append(per[0])
+            else:  # a uniaxial material's entry is the ray's own (already picked)
+                indices.append(jnp.choose(which, [jnp.broadcast_to(v, jnp.shape(grain))
+                                                  for v in per], mode="clip"))
+        return BiaxialLocal(*indices, r, d)
 
     def materials(self):
         return tuple(self.grain_materials)
 
 
+def _random_rotations(key, n):
+    """``n`` rotations uniform over SO(3) (normalised Gaussian quaternions), (n, 3, 3)."""
+    q = jax.random.normal(key, (n, 4))
+    w, x, y, z = jnp.moveaxis(q / jnp.linalg.norm(q, axis=-1, keepdims=True), -1, 0)
+    rows = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    return jnp.stack([jnp.stack(row, -1) for row in rows], -2)
+
+
 def voronoi_section(material, n_grains, width_um, key, labels_shape=(256, 256),
-                    thickness_um=30.0, c_axes="random"):
-    """A Voronoi grain section of one mineral (a quartzite, a marble).
+                    thickness_um=30.0, c_axes="random", orientation=None, fractions=None):
+    """A Voronoi grain section: of one mineral (a quartzite, a marble, a dunite) or of
+    several (a granite's quartz and feldspars, a gabbro).
 
     Arguments:
-        material: the `UniaxialMaterial` of every grain.
+        material: the `UniaxialMaterial` or `BiaxialMaterial` of every grain, or a
+            sequence of them (a rock of mixed phases; each grain is one of them, drawn
+            at random with ``fractions``).
         n_grains: the number of grains.
         width_um: the width of the section's field in µm.
-        key: a JAX PRNG key (grain centres, and random c-axes).
+        key: a JAX PRNG key (grain centres, phases and random orientations).
         labels_shape: (h, w) of the label grid.
         thickness_um: the section's thickness.
-        c_axes: ``"random"`` (uniform on the sphere) or ``(tilt_deg, azimuth_deg)`` arrays
-            of length n_grains (a prescribed fabric).
+        c_axes: the uniaxial grains' optic axes: ``"random"`` (uniform on the sphere) or
+            ``(tilt_deg, azimuth_deg)`` arrays of length n_grains (a prescribed fabric).
+        orientation: the biaxial grains' indicatrix axes, (n_grains, 3, 3) rotations as
+            `GrainSection` takes them; default uniformly random rotations.
+        fractions: for several materials, the probability of each (default equal).
     """
     if int(n_grains) != n_grains or n_grains < 1:
         raise ValueError(f"n_grains must be a positive integer, got {n_grains}")
+    n_grains = int(n_grains)
+    materials = (tuple(material) if isinstance(material, (list, tuple)) else (material,))
+    if not materials:
+        raise ValueError("material must be a material or a non-empty sequence of them")
     h, w = (int(v) for v in labels_shape)
     k_seeds, k_axes = jax.random.split(key)
-    seeds = np.asarray(jax.random.uniform(k_seeds, (int(n_grains), 2)))
+    seeds = np.asarray(jax.random.uniform(k_seeds, (n_grains, 2)))
     yy, xx = np.mgrid[0:h, 0:w]
     pts = np.stack([(xx + 0.5) / w, (yy + 0.5) / h * (h / w)], -1).reshape(-1, 1, 2)
     centres = seeds * np.array([1.0, h / w])
@@ -391,12 +474,30 @@ def voronoi_section(material, n_grains, width_um, key, labels_shape=(256, 256),
     if isinstance(c_axes, str):
         if c_axes != "random":
             raise ValueError(f"c_axes must be 'random' or (tilt_deg, azimuth_deg), got {c_axes}")
-        u = jax.random.uniform(k_axes, (int(n_grains), 2))
+        u = jax.random.uniform(k_axes, (n_grains, 2))
         tilt = jnp.rad2deg(jnp.arccos(1 - 2 * u[:, 0]))
         azimuth = 360.0 * u[:, 1] - 180.0
     else:
         tilt, azimuth = (as_float_array(v) for v in c_axes)
         if tilt.shape != (n_grains,) or azimuth.shape != (n_grains,):
             raise ValueError("c_axes must give one (tilt_deg, azimuth_deg) per grain")
-    return GrainSection(jnp.asarray(labels, jnp.int32), width_um, tilt, azimuth, (material,),
-                        None, thickness_um)
+    index = None
+    if len(materials) > 1:
+        p = np.full(len(materials), 1.0 / len(materials)) if fractions is None else (
+            np.asarray(fractions, float))
+        if p.shape != (len(materials),) or not np.all(np.isfinite(p)) or np.any(p < 0) or (
+                p.sum() <= 0):
+            raise ValueError(f"fractions must be {len(materials)} non-negative numbers, one "
+                             f"per material, got {fractions!r}")
+        index = jax.random.choice(jax.random.fold_in(key, 1), len(materials), (n_grains,),
+                                  p=jnp.asarray(p / p.sum()))
+    elif fractions is not None:
+        raise ValueError("fractions is for several materials; got one material")
+    if any(isinstance(m, BiaxialMaterial) for m in materials):
+        if orientation is None:
+            orientation = _random_rotations(jax.random.fold_in(key, 2), n_grains)
+    elif orientation is not None:
+        raise ValueError("orientation is for biaxial materials; orient uniaxial grains by "
+                         "c_axes")
+    return GrainSection(jnp.asarray(labels, jnp.int32), width_um, tilt, azimuth, materials,
+                        index, thickness_um, orientation)
