@@ -1,16 +1,19 @@
-"""Polycrystalline thin sections under crossed polars: a quartzite and a marble.
+"""Polycrystalline thin sections under crossed polars: a quartzite, a marble and a gabbro.
 
     python examples/thin_sections.py [--output docs/thin_sections.png]
 
-Voronoi grain sections, 30 µm thick, 2 mm across, c-axes uniform on the sphere, rendered
-orthoscopically with the default Monte Carlo sampler, at two stage angles (grains go
-extinct and light up as the stage turns).
+Voronoi grain sections, 30 µm thick, 2 mm across, c-axes (and the gabbro's biaxial
+indicatrices) uniform over the orientations, rendered orthoscopically with the default
+Monte Carlo sampler, at two stage angles (grains go extinct and light up as the stage
+turns). The gabbro mixes three biaxial phases: plagioclase An60 (half the grains), augite
+and olivine Fo85.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+import warnings
 
 import jax
 from _figures import Figure, panel, save
@@ -28,9 +31,14 @@ def main():
          tsjax.voronoi_section(tsjax.mineral("quartz"), 80, 2000.0, jax.random.key(1))),
         ("marble (calcite, 60 grains)",
          tsjax.voronoi_section(tsjax.mineral("calcite"), 60, 2000.0, jax.random.key(2))),
+        ("gabbro (plagioclase An60, augite, olivine Fo85)",
+         tsjax.voronoi_section([tsjax.plagioclase(60), tsjax.biaxial_mineral("augite"),
+                                tsjax.olivine(85)], 70, 2000.0, jax.random.key(3),
+                               fractions=[0.5, 0.3, 0.2])),
     ]
     stages = (0.0, 30.0)
-    fig = Figure(figsize=(7.5, 7.8), dpi=110)
+    fig = Figure(figsize=(7.5, 11.4), dpi=110)
+    warnings.filterwarnings("ignore", category=tsjax.ValidRangeWarning)  # 589 nm data
     t0 = time.perf_counter()
     for r, (name, section) in enumerate(rocks):
         for c, stage in enumerate(stages):
