@@ -120,15 +120,18 @@ class _PlateIndex(eqx.Module):
         return 1.5 + 0.01 * (1 + self.k * (rel - 1))
 
 
-def ortho_stack(rng, seed, material, thickness, tilt, azimuth, noise=0.002):
+def ortho_stack(rng, seed, material, thickness, tilt, azimuth, noise=0.002, orientation=None):
     """Mean colours (8, 3) of one grain, 4 stage angles crossed + 4 with a real plate
     (retardation 530–560 nm, dispersion up to twice or half quartz's), MC renders, channel
-    gains and noise on the mean colour (2 % per pixel over ~100 pixels)."""
+    gains and noise on the mean colour (2 % per pixel over ~100 pixels). A biaxial
+    ``material`` is oriented by ``orientation`` (tilt and azimuth unused)."""
     disp = tsjax.UniaxialMaterial(n_o=1.5, n_e=_PlateIndex(float(rng.uniform(0.5, 2.0))))
     plate = tsjax.RetarderPlate(float(rng.uniform(530, 560)), 45.0, disp)
+    crystal = (tsjax.Plate(material, thickness, orientation=orientation)
+               if orientation is not None else tsjax.Plate(material, thickness, tilt, azimuth))
     out = []
     for i, (stage, acc) in enumerate(zip(STAGES, PLATES, strict=True)):
-        scope = tsjax.Microscope(tsjax.Plate(material, thickness, tilt, azimuth),
+        scope = tsjax.Microscope(crystal,
                                  stage_deg=stage, accessory=plate if acc else None,
                                  mounting=None)
         img = tsjax.render(scope, shape=(4, 4), n_rays=4 * 4 * 40 * 64,
@@ -183,27 +186,51 @@ def bench_orthoscopic(n):
           f"right order {100 * b[:, 2].mean():.1f} %")
 
 
-def bench_identify(n, grains=3):
-    """Random minerals of the database, ``grains`` grains each at random orientations in a
-    30 µm section: top-3 rate of fit → identify against the Bayes classifier that knows
-    the true retardations."""
-    from fitting.identification._identify import bayes_classifier
-    from tsjax.data import MINERALS
+def _biaxial_retardation(material, thickness, orientation):
+    """d·(n_slow − n_fast) at normal incidence of a biaxial plate (indices at 550 nm): the
+    Fresnel equation in wave-normal form for the normal, a quadratic in 1/n²."""
+    a = 1.0 / np.array([float(f(550.0)) for f in (material.n_alpha, material.n_beta,
+                                                   material.n_gamma)]) ** 2
+    k2 = np.asarray(orientation)[2] ** 2  # the normal in the indicatrix frame: Rᵀ z
+    b = -(k2[0] * (a[1] + a[2]) + k2[1] * (a[0] + a[2]) + k2[2] * (a[0] + a[1]))
+    c = k2[0] * a[1] * a[2] + k2[1] * a[0] * a[2] + k2[2] * a[0] * a[1]
+    disc = np.sqrt(max(b * b - 4 * c, 0.0))
+    return 1e3 * thickness * (1 / np.sqrt((-b - disc) / 2) - 1 / np.sqrt((-b + disc) / 2))
 
-    names = [k for k, e in MINERALS.items() if getattr(e, "optic_class", "uniaxial")
-             == "uniaxial" and not getattr(e, "members", None)]
+
+def _random_rotation(rng):
+    q = rng.standard_normal(4)
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def bench_identify(n, grains=3):
+    """Random anisotropic minerals of the database (uniaxial and biaxial, as `identify`
+    ranks them by default), ``grains`` grains each at random orientations in a 30 µm
+    section: top-3 rate of fit → identify against the Bayes classifier that knows the true
+    retardations, over all minerals and over the biaxial ones."""
+    from fitting.identification._identify import bayes_classifier
+    from tsjax.data import BIAXIAL_MINERALS, MINERALS
+
+    names = [k for table in (MINERALS, BIAXIAL_MINERALS) for k, e in table.items()
+             if e.optic_class in ("uniaxial", "biaxial") and not e.members]
     rng = np.random.default_rng(3)
-    hits_fit = hits_bayes = 0
+    hits_fit = hits_bayes = n_bi = bi_fit = bi_bayes = 0
     t_fit = []
     for i in range(n):
         name = str(rng.choice(names))
-        material = tsjax.mineral(name)
+        biaxial = name in BIAXIAL_MINERALS
+        material = tsjax.biaxial_mineral(name) if biaxial else tsjax.mineral(name)
         fits, truths = [], []
         for g in range(grains):
             tilt = float(np.rad2deg(np.arccos(rng.uniform(0, 1))))  # uniform on the sphere
             az = float(rng.uniform(0, 180))
-            truths.append(_apparent_retardation(material, 30.0, tilt))
-            colours = ortho_stack(rng, 100 * i + g, material, 30.0, tilt, az)
+            r = _random_rotation(rng) if biaxial else None
+            truths.append(_biaxial_retardation(material, 30.0, r) if biaxial
+                          else _apparent_retardation(material, 30.0, tilt))
+            colours = ortho_stack(rng, 100 * i + g, material, 30.0, tilt, az, orientation=r)
             t = time.perf_counter()
             fits.append(fitting.fit_orthoscopic(colours, stage_deg=STAGES,
                                                 accessory=[None] * 4 + ["gypsum"] * 4,
@@ -213,11 +240,15 @@ def bench_identify(n, grains=3):
         top_bayes = [m for m, _ in bayes_classifier(truths, 30.0).ranking[:3]]
         hits_fit += name in top_fit
         hits_bayes += name in top_bayes
+        n_bi += biaxial
+        bi_fit += biaxial and name in top_fit
+        bi_bayes += biaxial and name in top_bayes
         print(f"  {i:3d} {name:14s} Γ {', '.join(f'{x:.0f}' for x in truths):24s} fit top 3 "
               f"{top_fit}  bayes {top_bayes}", flush=True)
-    print(f"identification ({n} minerals × {grains} grains, 30 µm): true mineral in the top 3 "
-          f"{100 * hits_fit / n:.0f} % from the fits, {100 * hits_bayes / n:.0f} % for the Bayes "
-          f"classifier that knows the true retardations")
+    print(f"identification ({n} minerals × {grains} grains, 30 µm, {n_bi} biaxial): true "
+          f"mineral in the top 3 {100 * hits_fit / n:.0f} % from the fits, "
+          f"{100 * hits_bayes / n:.0f} % for the Bayes classifier that knows the true "
+          f"retardations; biaxial {bi_fit}/{n_bi} and {bi_bayes}/{n_bi}")
 
 
 # the README's figures for the photographs, asserted by --check

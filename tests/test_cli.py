@@ -320,8 +320,12 @@ def test_fit_orthoscopic_then_identify_from_the_report(targets, tmp_path):
     assert report["input"]["accessory"] == [None] * 4 + ["gypsum"] * 4
     assert png(tmp_path / "grain.png").shape[:2] == (360, 1000)
 
+    # one grain's retardation and the sign: quartz competes with plagioclase, gypsum, …;
+    # the uniaxial figure's 2V = 0 tells them apart
     r = ok(cli("identify", "--report", "grain.json", "--thickness-um", 30, "--sign", "+",
-               "--top", 5, "--json", "id.json", cwd=tmp_path))
+               "--two-v-deg", 0, "--two-v-sigma-deg", 2, "--top", 5, "--json", "id.json",
+               cwd=tmp_path))
+    assert "2V" in r.stdout
     rows = [ln.split() for ln in r.stdout.splitlines() if ln.strip()[:1].isdigit()]
     assert len(rows) == 5 and "quartz" in [row[1] for row in rows]
     ident = json.loads((tmp_path / "id.json").read_text())

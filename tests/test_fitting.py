@@ -400,7 +400,10 @@ def test_orthoscopic_result_object(quartz_fit, tmp_path):
 
 
 def test_identify_a_quartz_grain_from_its_fit(quartz_fit):
-    ranked = fitting.identify(quartz_fit, thickness_um=30.0, sign="+")
+    """One grain's retardation, the sign and a uniaxial figure (2V = 0): among the
+    uniaxial positive minerals of like birefringence (without the 2V, plagioclase, gypsum
+    and topaz give that colour as well)."""
+    ranked = fitting.identify(quartz_fit, thickness_um=30.0, sign="+", two_v_deg=(0.0, 2.0))
     assert "quartz" in [name for name, _ in ranked.ranking[:3]], ranked.table(5)
 
 

@@ -12,14 +12,17 @@ import pytest
 
 import fitting
 from fitting.identification._identify import bayes_classifier
-from fitting.identification._likelihood import _apparent
-from tsjax.data import MINERALS
+from fitting.identification._likelihood import _apparent, entry
+from tsjax.data import BIAXIAL_MINERALS, MINERALS
 
-SPECIES = tuple(n for n, e in MINERALS.items() if not e.members)
-ANISOTROPIC = tuple(n for n in SPECIES if MINERALS[n].optic_class == "uniaxial")
-ISOTROPIC = tuple(n for n in SPECIES if MINERALS[n].optic_class == "isotropic")
+SPECIES = tuple(n for table in (MINERALS, BIAXIAL_MINERALS) for n, e in table.items()
+                if not e.members)
+ANISOTROPIC = tuple(n for n in SPECIES if entry(n).optic_class == "uniaxial")
+ISOTROPIC = tuple(n for n in SPECIES if entry(n).optic_class == "isotropic")
+# every species whose retardation at 30 µm can pass 2500 nm by a wide margin (δ ≥ 0.1)
 HIGH_BIREFRINGENCE = ("calcite", "dolomite", "magnesite", "siderite", "rhodochrosite",
-                      "rutile", "cassiterite", "xenotime")
+                      "rutile", "cassiterite", "xenotime", "aragonite", "strontianite",
+                      "witherite", "cerussite", "titanite", "brookite")
 
 
 def _grains(name, n, rng, noise=0.02, thickness_um=30.0):
@@ -38,8 +41,10 @@ def _confusable(name, tol):
     n_o, n_e = e.indices_at_d()
     d = abs(n_e - n_o)
     out = []
-    for other in ANISOTROPIC:
-        o = MINERALS[other]
+    for other in SPECIES:
+        o = entry(other)
+        if o.optic_class == "isotropic":
+            continue
         if other == name or not (o.sign == e.sign or o.sign_varies or e.sign_varies):
             continue
         lo, hi = o.birefringence_bounds()
@@ -114,7 +119,7 @@ def test_synthetic_grains_are_recognised(thickness_um, tol, seed):
             distinct += 1
             distinct_first += rank == 1
         assert not r.no_good_match, name
-    assert distinct >= 3
+    assert distinct >= 1  # with the biaxial minerals, most have neighbours
     assert distinct_first == distinct
     assert passed >= 0.9 * len(ANISOTROPIC), (passed, len(ANISOTROPIC))
 
@@ -124,19 +129,23 @@ def test_isotropic_grains_rank_isotropic_minerals_on_top():
     ev = [fitting.Evidence(retardation_nm=abs(x), retardation_sigma_nm=3.0)
           for x in rng.normal(0.0, 3.0, 6)]
     r = fitting.identify(*ev)
-    top = [n for n, _ in r.ranking[:len(ISOTROPIC)]]
-    assert set(top) == set(ISOTROPIC)
-    assert sum(p for n, p in r.ranking if n in ISOTROPIC) > 0.99
+    # every isotropic mineral ranks above every mineral whose birefringence cannot fall
+    # below 0.003 (10 nm at 30 µm, 3 σ)
+    names = [n for n, _ in r.ranking]
+    clear = [names.index(n) for n in SPECIES if entry(n).birefringence_bounds()[0] > 3e-3]
+    assert max(names.index(n) for n in ISOTROPIC) < min(clear)
+    assert sum(p for n, p in r.ranking if n in ISOTROPIC) > 0.9
     assert not r.no_good_match
     # and a clearly birefringent grain rules them out
     r = fitting.identify(*ev, fitting.Evidence(retardation_nm=250.0, retardation_sigma_nm=5.0))
-    assert MINERALS[r.best].optic_class == "uniaxial"
+    assert entry(r.best).optic_class in ("uniaxial", "biaxial")
 
 
 def test_high_order_white_ranks_carbonates_and_rutile_first():
     ev = [fitting.Evidence(lower_bound_nm=2500.0, retardation_sigma_nm=100.0)] * 5
     r = fitting.identify(*ev)
-    assert {n for n, _ in r.ranking[:8]} == set(HIGH_BIREFRINGENCE)
+    top = {n for n, _ in r.ranking[:len(HIGH_BIREFRINGENCE)]}
+    assert top == set(HIGH_BIREFRINGENCE), top ^ set(HIGH_BIREFRINGENCE)
     assert sum(p for n, p in r.ranking if n in HIGH_BIREFRINGENCE) > 0.99
     # a high-order fit result reads as the same bound
     fit = SimpleNamespace(params={"retardation_nm": 2500.0},
@@ -154,7 +163,7 @@ def test_optic_sign_separates_minerals_of_like_birefringence():
           for x in (80.0, 150.0, 230.0, 262.0, 270.0)]
     plus, minus, none = (fitting.identify(*ev, sign=s) for s in ("+", "-", None))
     assert plus.best == "quartz" and none.best == "quartz"
-    assert MINERALS[minus.best].sign == "-"
+    assert entry(minus.best).sign == "-"
     assert plus.probability("quartz") > 20 * minus.probability("quartz")
     assert minus.probability("corundum") > 20 * plus.probability("corundum")
     ev = [fitting.Evidence(retardation_nm=x, retardation_sigma_nm=3.0)
@@ -162,7 +171,7 @@ def test_optic_sign_separates_minerals_of_like_birefringence():
     minus, plus = fitting.identify(*ev, sign="-"), fitting.identify(*ev, sign="+")
     assert minus.best == "nepheline"
     assert plus.best not in ("nepheline", "kalsilite")
-    assert MINERALS[plus.best].sign_varies
+    assert plus.probability("nepheline") < 0.05 * plus.probability(plus.best)
     # a sign on the evidence itself counts the same as the argument
     signed = [fitting.Evidence(retardation_nm=e.retardation_nm,
                                retardation_sigma_nm=e.retardation_sigma_nm, sign="-")
@@ -317,3 +326,125 @@ def test_bad_inputs_raise_naming_the_argument():
                                          uncertainty={}, kind="orthoscopic"))
     with pytest.raises(ValueError, match=r"evidence\[0\]"):
         fitting.identify(42)
+
+
+# ------------------------------------------------------------------------------------------
+# Biaxial minerals and the 2V
+
+
+def _wave_normal_indices(n, k):
+    """(n_fast, n_slow) of unit wave normals ``k`` (..., 3) in the indicatrix frame, from
+    the Fresnel equation in wave-normal form, a quadratic in u = 1/n²:
+    Σ_i k_i² Π_{j≠i} (u − a_j) = 0, a_j = 1/n_j² (independent of the likelihood's
+    section eigenvalues)."""
+    a = 1.0 / np.asarray(n, float) ** 2
+    k2 = k * k
+    b = -(k2[..., 0] * (a[1] + a[2]) + k2[..., 1] * (a[0] + a[2]) + k2[..., 2] * (a[0] + a[1]))
+    c = k2[..., 0] * a[1] * a[2] + k2[..., 1] * a[0] * a[2] + k2[..., 2] * a[0] * a[1]
+    disc = np.sqrt(np.maximum(b * b - 4 * c, 0.0))
+    return 1 / np.sqrt((-b + disc) / 2), 1 / np.sqrt((-b - disc) / 2)
+
+
+def _random_normals(rng, n):
+    k = rng.standard_normal((n, 3))
+    return k / np.linalg.norm(k, axis=-1, keepdims=True)
+
+
+def test_biaxial_section_birefringence_against_the_fresnel_quadratic_and_uniaxial_limit():
+    from fitting.identification._likelihood import _biaxial_apparent
+    rng = np.random.default_rng(5)
+    k = _random_normals(rng, 500)
+    n = np.array([1.52, 1.56, 1.58])
+    fast, slow = _wave_normal_indices(n, k)
+    got = _biaxial_apparent(*(np.array([v]) for v in n), k)[0]
+    np.testing.assert_allclose(got, slow - fast, rtol=1e-9, atol=1e-13)
+    # n_α = n_β: uniaxial positive, axis Z; n_β = n_γ: negative, axis X
+    got = _biaxial_apparent(np.array([1.544]), np.array([1.544]), np.array([1.553]), k)[0]
+    np.testing.assert_allclose(got, _apparent(1.544, 1.553, k[:, 2]), atol=1e-13)
+    got = _biaxial_apparent(np.array([1.486]), np.array([1.658]), np.array([1.658]), k)[0]
+    np.testing.assert_allclose(got, _apparent(1.658, 1.486, k[:, 0]), atol=1e-13)
+
+
+@pytest.mark.parametrize(("name", "gamma", "sigma"), [
+    ("augite", 450.0, 8.0), ("muscovite", 900.0, 20.0), ("albite", 150.0, 4.0),
+])
+def test_biaxial_likelihood_matches_brute_force_monte_carlo(name, gamma, sigma):
+    """Sampling wave normals uniformly on the sphere (the Fresnel quadratic), compositions
+    (n_α, n_β across their ranges, n_γ = n_α + δ, δ across the widened range) and the
+    thickness N(30, 3) directly, against the likelihood's 32 quantiles × 12 nodes."""
+    rng = np.random.default_rng(0)
+    e = BIAXIAL_MINERALS[name]
+    lo, hi = e.birefringence_bounds()
+    lo, hi = max(lo - 5e-4, 1e-6), hi + 5e-4
+    r = e.index_ranges()
+    m = 400_000
+    c = rng.uniform(size=m)
+    n_a = r["n_alpha"][0] + c * (r["n_alpha"][1] - r["n_alpha"][0])
+    n_g = n_a + lo + c * (hi - lo)
+    n_b = np.clip(r["n_beta"][0] + c * (r["n_beta"][1] - r["n_beta"][0]), n_a, n_g)
+    fast, slow = _wave_normal_indices(np.stack([n_a, n_b, n_g]), _random_normals(rng, m))
+    g = 1e3 * rng.normal(30.0, 3.0, m) * (slow - fast)
+    s = math.hypot(sigma, 1.0)
+    mc = np.mean(np.exp(-0.5 * ((gamma - g) / s) ** 2)) / (s * math.sqrt(2 * math.pi))
+    got = fitting.identify(fitting.Evidence(retardation_nm=gamma, retardation_sigma_nm=sigma),
+                           minerals=[name])
+    assert math.exp(got.log_likelihood[name]) == pytest.approx(mc, rel=0.03)
+
+
+def _biaxial_grains(name, n, rng, noise=0.02):
+    e = BIAXIAL_MINERALS[name]
+    fast, slow = _wave_normal_indices(e.indices_at_d(), _random_normals(rng, n))
+    g = np.abs(30e3 * (slow - fast) * (1 + noise * rng.standard_normal(n)))
+    return [fitting.Evidence(retardation_nm=x, retardation_sigma_nm=noise * x + 1.0) for x in g]
+
+
+def test_two_v_and_sign_name_biaxial_minerals_and_tell_quartz_from_feldspar():
+    """Twelve grains of a biaxial mineral with its sign and a 2V read to ±3°: the mineral
+    in the top 3 for most of the rock-formers (10 of these 12 here; amphiboles and
+    cordierite have neighbours of like birefringence, sign and 2V); and quartz's
+    retardations, which the plagioclases, gypsum and the melilites give as well, rise to
+    the uniaxial minerals' top once the figure says 2V = 0, and fall below 10⁻³ at 80°."""
+    rng = np.random.default_rng(7)
+    names = ("augite", "gypsum", "aragonite", "topaz", "kyanite", "sillimanite",
+             "andalusite", "epidote", "staurolite", "cordierite", "muscovite", "hornblende")
+    hits = 0
+    for name in names:
+        e = BIAXIAL_MINERALS[name]
+        v = float(np.mean(e.two_v_handbook_deg))
+        r = fitting.identify(*_biaxial_grains(name, 12, rng), sign=e.sign, two_v_deg=(v, 3.0))
+        hits += name in [n for n, _ in r.ranking[:3]]
+        assert not r.no_good_match, name
+    assert hits >= 0.75 * len(names), hits
+    ev = _grains("quartz", 8, rng)
+    plain = fitting.identify(*ev, sign="+")
+    uniaxial = fitting.identify(*ev, sign="+", two_v_deg=(0.0, 2.0))
+    wide = fitting.identify(*ev, sign="+", two_v_deg=(80.0, 3.0))
+    assert "quartz" in [n for n, _ in uniaxial.ranking[:2]]
+    biaxial = lambda r: sum(p for n, p in r.ranking if entry(n).optic_class == "biaxial")
+    assert biaxial(plain) > 0.5 and biaxial(uniaxial) < 0.1, (biaxial(plain),
+                                                              biaxial(uniaxial))
+    assert uniaxial.probability("quartz") > 4 * plain.probability("quartz")
+    assert entry(wide.best).optic_class == "biaxial" and wide.probability("quartz") < 1e-3
+    # the 2V as an item's own evidence counts as the argument does
+    own = [fitting.Evidence(retardation_nm=ev[0].retardation_nm,
+                            retardation_sigma_nm=ev[0].retardation_sigma_nm,
+                            two_v_deg=0.0, two_v_sigma_deg=2.0)] + ev[1:]
+    assert fitting.identify(*own, sign="+").ranking == uniaxial.ranking
+    assert "2V" in uniaxial.table() and "biaxial" not in uniaxial.table()
+
+
+def test_two_v_inputs_and_an_isotropic_mineral_with_a_figure():
+    with pytest.raises(ValueError, match="two_v_deg"):
+        fitting.Evidence(two_v_deg=95.0)
+    with pytest.raises(ValueError, match="two_v_deg"):
+        fitting.identify(fitting.Evidence(retardation_nm=10.0), two_v_deg=-3.0)
+    with pytest.raises(ValueError, match="two_v_deg"):
+        fitting.identify(fitting.Evidence(retardation_nm=10.0), two_v_deg=(40.0, float("nan")))
+    r = fitting.identify(fitting.Evidence(retardation_nm=1.0, retardation_sigma_nm=1.0),
+                         two_v_deg=40.0, minerals=["fluorite", "halite"])
+    assert r.no_good_match and "2V" in r.mismatch
+    with pytest.raises(ValueError, match="minerals: unknown mineral"):
+        fitting.identify(fitting.Evidence(retardation_nm=10.0), minerals=["unobtainium"])
+    # biaxial names (and their aliases) are candidates
+    r = fitting.identify(fitting.Evidence(retardation_nm=300.0), minerals=["quartz", "sphene"])
+    assert {n for n, _ in r.ranking} == {"quartz", "titanite"}

@@ -319,18 +319,25 @@ def run_identify(args) -> int:
         raise CLIError("--thickness-sigma-um goes with --thickness-um")
     evidence = [_report_evidence(p) for p in args.report or ()]
     evidence += _command_line_evidence(args)
-    if not evidence and args.sign is None:
+    if args.two_v_sigma_deg is not None and args.two_v_deg is None:
+        raise CLIError("--two-v-sigma-deg goes with --two-v-deg")
+    if args.two_v_deg is not None and args.two_v_deg > 90:
+        raise CLIError(f"--two-v-deg: the acute 2V must be in [0, 90], got {args.two_v_deg:g}")
+    if not evidence and args.sign is None and args.two_v_deg is None:
         raise CLIError("give a fit report (--report fit.json) or measured values "
                        "(--retardation-nm, --birefringence, ...)")
     import fitting
 
-    if not evidence:  # a sign alone
-        evidence = [dict(sign=args.sign)]
+    two_v = None if args.two_v_deg is None else (args.two_v_deg, args.two_v_sigma_deg or 0.0)
+    if not evidence:  # a sign or a 2V alone
+        evidence = [dict(sign=args.sign)] if args.sign is not None else [
+            dict(two_v_deg=two_v[0], two_v_sigma_deg=two_v[1])]
+        two_v = None
     thickness = args.thickness_um
     if thickness is not None and args.thickness_sigma_um is not None:
         thickness = (thickness, args.thickness_sigma_um)
     result = fitting.identify(*evidence, thickness_um=thickness, sign=args.sign,
-                              minerals=args.minerals)
+                              two_v_deg=two_v, minerals=args.minerals)
     print(f"thickness: {result.thickness}")
     print(result.table(args.top))
     if args.json:
@@ -535,12 +542,17 @@ def register(sub) -> None:
                    help="the optic axis' tilt, if known (a conoscopic figure)")
     e.add_argument("--tilt-sigma-deg", type=nonnegative_float, metavar="S")
     e.add_argument("--sign", choices=("+", "-"), help="the measured optic sign")
+    e.add_argument("--two-v-deg", type=nonnegative_float, metavar="V",
+                   help="the acute optic angle 2V in degrees, 0-90 (0: a uniaxial figure)")
+    e.add_argument("--two-v-sigma-deg", type=nonnegative_float, metavar="S",
+                   help="its standard error (a floor of 2 degrees is always added)")
     e.add_argument("--thickness-um", type=positive_float, metavar="D",
                    help="the section's thickness (overrides the reports')")
     e.add_argument("--thickness-sigma-um", type=nonnegative_float, metavar="S",
                    help="its uncertainty")
     i.add_argument("--minerals", type=names_list, metavar="NAME,NAME,...",
-                   help="the candidates (default: every species in tsjax's data)")
+                   help="the candidates (default: every species in tsjax's data, uniaxial, "
+                        "biaxial and isotropic)")
     i.add_argument("--top", type=positive_int, default=10, metavar="N",
                    help="rows of the table")
     i.add_argument("--json", metavar="JSON", help="also write the ranking as JSON")

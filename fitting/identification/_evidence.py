@@ -15,11 +15,11 @@ _NUMERIC = (
     "retardation_nm", "retardation_sigma_nm", "lower_bound_nm", "birefringence",
     "birefringence_sigma", "birefringence_thickness_nm", "birefringence_thickness_sigma_nm",
     "n_mean", "n_mean_sigma", "thickness_um", "thickness_sigma_um", "tilt_deg",
-    "tilt_sigma_deg",
+    "tilt_sigma_deg", "two_v_deg", "two_v_sigma_deg",
 )
 _MEASUREMENTS = (
     "retardation_nm", "lower_bound_nm", "birefringence", "birefringence_thickness_nm",
-    "n_mean",
+    "n_mean", "two_v_deg",
 )
 
 
@@ -65,7 +65,10 @@ class Evidence:
         thickness_um, thickness_sigma_um: the section's thickness and its uncertainty, µm.
         tilt_deg, tilt_sigma_deg: the optic axis' tilt from the section normal, if known
             (a conoscopic figure): then ``retardation_nm`` is compared at that tilt instead
-            of over random orientations.
+            of over random orientations (for uniaxial minerals; biaxial ones have no one
+            axis, and are compared over random orientations).
+        two_v_deg, two_v_sigma_deg: the acute optic angle 2V (0–90°; 0 for a uniaxial
+            figure) and its standard error, degrees.
 
     A missing sigma counts as 0 (then only the floors remain). Values must be finite and
     non-negative (thickness and mean index positive); ``retardation_nm`` and
@@ -86,6 +89,8 @@ class Evidence:
     thickness_sigma_um: float | None = None
     tilt_deg: float | None = None
     tilt_sigma_deg: float | None = None
+    two_v_deg: float | None = None
+    two_v_sigma_deg: float | None = None
 
     def __post_init__(self):
         for name in _NUMERIC:
@@ -96,11 +101,14 @@ class Evidence:
         _check_sign("sign", self.sign)
         if self.tilt_deg is not None and self.tilt_deg > 180.0:
             raise ValueError(f"tilt_deg: must be in [0, 180], got {self.tilt_deg!r}")
+        if self.two_v_deg is not None and self.two_v_deg > 90.0:
+            raise ValueError(f"two_v_deg: the acute 2V must be in [0, 90], got "
+                             f"{self.two_v_deg!r}")
         if self.retardation_nm is not None and self.lower_bound_nm is not None:
             raise ValueError("retardation_nm and lower_bound_nm: give one or the other")
         if all(getattr(self, n) is None for n in _MEASUREMENTS) and self.sign is None:
             raise ValueError("Evidence carries no measurement (give a retardation, a bound, "
-                             "a birefringence, a mean index or a sign)")
+                             "a birefringence, a mean index, a 2V or a sign)")
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)
@@ -171,6 +179,9 @@ def _from_fit(item, where) -> Evidence:
     n = measured("n_mean")
     if n is not None:
         kw.update(n_mean=n[0], n_mean_sigma=n[1])
+    v = measured("two_v_deg")
+    if v is not None:
+        kw.update(two_v_deg=v[0], two_v_sigma_deg=v[1])
     # a thickness the fit held fixed is a known thickness; a fitted one depends on the
     # material the fit assumed, and is ignored
     d = _fit_value(where, "thickness_um", params)

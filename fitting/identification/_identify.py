@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import gammaincc, logsumexp
 
-from tsjax.data import MINERALS
+import tsjax
+from tsjax.data import BIAXIAL_MINERALS, MINERALS
 
-from ..core._common import as_mineral
 from ._evidence import Evidence, _as_evidence, _check_sign, _number
 from ._likelihood import (
     _birefringence_logl,
@@ -36,6 +36,8 @@ from ._likelihood import (
     _support_chi2,
     _table,
     _tilt_logl,
+    _two_v_logl,
+    entry,
 )
 
 __all__ = ["Identification", "identify", "bayes_classifier"]
@@ -50,10 +52,19 @@ p-value below this."""
 # The result
 
 
-def _sign_label(entry):
-    if entry.optic_class == "isotropic":
+def _sign_label(e):
+    if e.optic_class == "isotropic":
         return "iso"
-    return "±" if entry.sign_varies else entry.sign
+    return "±" if e.sign_varies else e.sign
+
+
+def _two_v_label(e):
+    if e.optic_class == "isotropic":
+        return "-"
+    if e.optic_class != "biaxial":
+        return "0"
+    lo, hi = (float(v) for v in e.two_v_handbook_deg)
+    return f"{lo:.0f}" if lo == hi else f"{lo:.0f}-{hi:.0f}"
 
 
 @dataclass(frozen=True)
@@ -96,16 +107,18 @@ class Identification:
         return next((p for n, p in self.ranking if n == key), 0.0)
 
     def table(self, n: int = 10) -> str:
-        """The ``n`` most probable minerals as a text table: probability, birefringence
-        range |n_e − n_o| of the data, optic sign (``iso`` for isotropic, ``±`` where it
-        varies)."""
-        lines = [f"{'':>3} {'mineral':<16} {'probability':>11}   {'|ne - no|':<15} sign",
-                 "-" * 55]
+        """The ``n`` most probable minerals as a text table: probability, the data's
+        birefringence range (|n_e − n_o|, or n_γ − n_α for a biaxial mineral), optic sign
+        (``iso`` for isotropic, ``±`` where it varies) and acute 2V (degrees; 0 for
+        uniaxial minerals)."""
+        lines = [f"{'':>3} {'mineral':<16} {'probability':>11}   {'birefringence':<15} "
+                 f"sign  2V", "-" * 62]
         for i, (name, p) in enumerate(self.ranking[:n]):
-            e = MINERALS[name]
+            e = entry(name)
             lo, hi = e.birefringence_bounds()
             rng = f"{lo:.4f}" if lo == hi else f"{lo:.4f}-{hi:.4f}"
-            lines.append(f"{i + 1:>3} {name:<16} {p:>11.4g}   {rng:<15} {_sign_label(e)}")
+            lines.append(f"{i + 1:>3} {name:<16} {p:>11.4g}   {rng:<15} "
+                         f"{_sign_label(e):<4}  {_two_v_label(e)}")
         if self.no_good_match:
             lines.append(f"no good match: {self.mismatch}")
         lines += [f"note: {t}" for t in self.notes]
@@ -132,9 +145,23 @@ class Identification:
 # Entry points
 
 
+def _candidate_name(name):
+    """A candidate's key in the data (any case; the biaxial aliases too)."""
+    try:
+        return tsjax.mineral(name).name
+    except ValueError:
+        pass
+    try:
+        return tsjax.biaxial_mineral(name).name
+    except ValueError:
+        raise ValueError(f"minerals: unknown mineral {name!r}; known: tsjax.minerals() and "
+                         "tsjax.biaxial_minerals()") from None
+
+
 def _candidates(minerals):
     if minerals is None:
-        return tuple(n for n, e in MINERALS.items() if not e.members)
+        return tuple(n for table in (MINERALS, BIAXIAL_MINERALS)
+                     for n, e in table.items() if not e.members)
     if isinstance(minerals, str):
         minerals = [minerals]
     try:
@@ -144,7 +171,7 @@ def _candidates(minerals):
             from None
     out = []
     for n in names:
-        key = as_mineral(n, "minerals").name  # tsjax.mineral's check of the name
+        key = _candidate_name(n)
         if key not in out:
             out.append(key)
     if not out:
@@ -161,7 +188,20 @@ def _thickness(thickness_um):
     return _number("thickness_um", thickness_um, positive=True), 0.0
 
 
-def identify(*evidence, thickness_um=None, sign=None, minerals=None) -> Identification:
+def _two_v(two_v_deg):
+    if two_v_deg is None:
+        return None
+    if isinstance(two_v_deg, tuple | list) and len(two_v_deg) == 2:
+        v, s = (_number("two_v_deg", two_v_deg[0]), _number("two_v_deg (sigma)", two_v_deg[1]))
+    else:
+        v, s = _number("two_v_deg", two_v_deg), 0.0
+    if v > 90.0:
+        raise ValueError(f"two_v_deg: the acute 2V must be in [0, 90], got {v!r}")
+    return v, s
+
+
+def identify(*evidence, thickness_um=None, sign=None, two_v_deg=None,
+             minerals=None) -> Identification:
     """Rank the candidate minerals by their posterior probability given the evidence.
 
     Arguments:
@@ -173,10 +213,15 @@ def identify(*evidence, thickness_um=None, sign=None, minerals=None) -> Identifi
             ``(value, sigma)``; it overrides the evidence's. Else each item's own, else
             the standard section, 30 ± 3 µm (`DEFAULT_THICKNESS_UM`), folded in.
         sign: the optic sign, ``"+"`` or ``"-"``, measured once for the phase.
+        two_v_deg: the acute optic angle 2V in degrees (0–90; 0 for a uniaxial figure),
+            exact or ``(value, sigma)``, measured once for the phase (an item's own
+            ``two_v_deg`` counts too).
         minerals: candidate names (case-insensitive); default every species in
-            `tsjax.data.MINERALS` (the group entries ``tourmaline``, ``scapolite``,
-            ``melilite`` and ``garnet`` only when named, since their members stand for
-            them).
+            `tsjax.data.MINERALS` (uniaxial and isotropic) and
+            `tsjax.data.BIAXIAL_MINERALS` (the group entries ``tourmaline``,
+            ``scapolite``, ``melilite``, ``garnet``, ``olivine``, ``plagioclase``,
+            ``orthopyroxene``, ``k-feldspar``, ``chlorite`` and ``serpentine`` only when
+            named, since their members stand for them).
 
     Returns:
         an `Identification`.
@@ -205,6 +250,19 @@ def identify(*evidence, thickness_um=None, sign=None, minerals=None) -> Identifi
       (n_o + n_e)/2, σ'² = σ² + (2·`DATA_TOLERANCE`)².
     - optic sign: 1 where it agrees or the mineral's sign varies with composition,
       `SIGN_FLOOR` (0.02) where it contradicts or the mineral is isotropic.
+    - acute 2V ± σ (degrees): ``N(2V; v, σ')`` averaged over v uniform in the mineral's
+      handbook range of the acute 2V, widened by `TWO_V_TOLERANCE_DEG` (3°) on each side
+      within 0–90° (uniaxial minerals: 0–3°); σ'² = σ² + (2°)² (`TWO_V_FLOOR_DEG`);
+      isotropic minerals `SIGN_FLOOR` / 90°.
+
+    Biaxial minerals enter as the uniaxial ones do, with the apparent birefringence
+    δ(k) = n_slow − n_fast of the indicatrix's section normal to the wave normal k (exact:
+    the 2 × 2 eigenvalues of the impermeability on that section) in place of the closed
+    form: its 32 equal-probability quantiles over 4096 wave normals uniform on the sphere,
+    at 12 composition nodes across the birefringence range (n_α and n_β moving linearly
+    across their ranges, n_γ = n_α + δ), stand for the orientation segments. A known tilt
+    (``tilt_deg``) is a uniaxial optic axis' and leaves biaxial minerals over random
+    orientations; their mean index is (n_α + n_γ)/2.
 
     Isotropic minerals have δ = 0 in every orientation, so a retardation is compared with
     N(Γ; 0, σ'). Grains are independent draws (each marginalised over orientation,
@@ -244,7 +302,7 @@ def identify(*evidence, thickness_um=None, sign=None, minerals=None) -> Identifi
         thickness = "from the evidence where given, else {:g} ± {:g} µm".format(
             *DEFAULT_THICKNESS_UM)
 
-    tab = _table(tuple((n, id(MINERALS[n])) for n in names))
+    tab = _table(tuple((n, id(entry(n))) for n in names))
     logl = np.zeros(len(names))
     free = [it for it in items if it.ev.retardation_nm is not None and it.ev.tilt_deg is None]
     if free:
@@ -266,15 +324,22 @@ def identify(*evidence, thickness_um=None, sign=None, minerals=None) -> Identifi
     for s in signs:
         if s is not None:
             logl += _sign_logl(s, tab)
+    two_vs = [(ev.two_v_deg, ev.two_v_sigma_deg) for ev in evs if ev.two_v_deg is not None]
+    given_v = _two_v(two_v_deg)
+    if given_v is not None:
+        two_vs.append(given_v)
+    for v, s in two_vs:
+        logl += _two_v_logl(v, s, tab)
 
     post = np.exp(logl - logsumexp(logl))
     order = np.argsort(-post, kind="stable")
     b = int(order[0])
-    z2, k, contradicted = _support_chi2(items, signs, tab, b)
+    z2, k, contradicted = _support_chi2(items, signs, tab, b, two_vs)
     p = float(gammaincc(0.5 * k, 0.5 * z2)) if k else 1.0
     best = names[b]
     if contradicted:
-        mismatch = f"the measured optic sign contradicts the best candidate, {best}"
+        what = "optic sign" if any(s is not None for s in signs) else "2V"
+        mismatch = f"the measured {what} contradicts the best candidate, {best}"
     elif p < NO_MATCH_P:
         mismatch = (f"the evidence lies outside what the best candidate, {best}, can give "
                     f"(p = {p:.2g})")

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import log_ndtr, logsumexp
 
-from tsjax.data import MINERALS
+from tsjax.data import BIAXIAL_MINERALS, MINERALS
 
 from ._evidence import Evidence
 
@@ -40,9 +40,21 @@ digit of a three-decimal handbook value), and a mean index is compared with a to
 of twice it."""
 SIGN_FLOOR = 0.02
 """The likelihood of a measured sign that contradicts the mineral's."""
+TWO_V_TOLERANCE_DEG = 3.0
+"""Each mineral's acute 2V range is widened by this on both sides (handbook ranges are
+rounded, and strained uniaxial crystals open to a few degrees)."""
+TWO_V_FLOOR_DEG = 2.0
+"""Every measured 2V gets at least this much noise (degrees), added in quadrature."""
 
 _S = 12  # composition nodes (uniform across the birefringence range)
 _Q = 32  # equal-probability orientation segments (cos t uniform)
+_DIRECTIONS = 4096  # wave normals over the hemisphere for a biaxial mineral's quantiles
+
+
+def entry(name):
+    """The data entry of a candidate: `tsjax.data.MINERALS` (uniaxial, isotropic) or
+    `tsjax.data.BIAXIAL_MINERALS`."""
+    return MINERALS[name] if name in MINERALS else BIAXIAL_MINERALS[name]
 
 # ------------------------------------------------------------------------------------------
 # The minerals on grids
@@ -69,9 +81,63 @@ class _Row:
     app: np.ndarray  # (S, Q+1) apparent birefringence at orientation quantiles, ascending
     n_mean_lo: float
     n_mean_hi: float
+    biaxial: bool = False
+    two_v_lo: float = 0.0  # the acute 2V's range, degrees (uniaxial 0, isotropic NaN)
+    two_v_hi: float = 0.0
+
+
+@functools.cache
+def _directions():
+    """Wave normals uniform over the upper hemisphere (a Fibonacci lattice: equal areas),
+    (N, 3)."""
+    i = np.arange(_DIRECTIONS) + 0.5
+    z = 1.0 - i / _DIRECTIONS
+    phi = i * math.pi * (3.0 - math.sqrt(5.0))
+    r = np.sqrt(1.0 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], -1)
+
+
+def _biaxial_apparent(n_alpha, n_beta, n_gamma, k):
+    """``n_slow − n_fast`` (S, N) of wave normals ``k`` (N, 3), given in the indicatrix
+    frame, for indices (S,): the semi-axes of the indicatrix's central section normal to
+    k, from the 2 × 2 eigenvalues of the impermeability ``diag(1/n²)`` on that section."""
+    helper = np.where(np.abs(k[:, 2:]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
+    u = np.cross(k, helper)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    v = np.cross(k, u)
+    inv = 1.0 / np.stack([n_alpha, n_beta, n_gamma], -1)[:, None, :] ** 2  # (S, 1, 3)
+    m11, m22, m12 = ((inv * (a * b)[None]).sum(-1) for a, b in ((u, u), (v, v), (u, v)))
+    mean, rad = 0.5 * (m11 + m22), np.hypot(0.5 * (m11 - m22), m12)
+    return 1.0 / np.sqrt(mean - rad) - 1.0 / np.sqrt(mean + rad)
+
+
+def _biaxial_row(entry) -> _Row:
+    """A biaxial mineral on the grids: at each composition node n_α and n_β move linearly
+    across their ranges, n_γ = n_α + δ (δ across the widened birefringence range), and the
+    apparent birefringence's quantiles over wave normals uniform on the sphere stand for
+    the uniaxial closed form's (equal-probability segments alike)."""
+    sign = 1 if entry.sign == "+" else -1
+    lo, hi = entry.birefringence_bounds()
+    lo, hi = max(lo - DATA_TOLERANCE, 1e-6), hi + DATA_TOLERANCE
+    r = entry.index_ranges()
+    s = np.linspace(0.0, 1.0, _S + 1)
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    (a_lo, a_hi), (b_lo, b_hi) = r["n_alpha"], r["n_beta"]
+    n_a = a_lo + s_mid * (a_hi - a_lo)
+    n_g = n_a + lo + s_mid * (hi - lo)
+    n_b = np.clip(b_lo + s_mid * (b_hi - b_lo), n_a, n_g)
+    app = np.sort(_biaxial_apparent(n_a, n_b, n_g, _directions()), axis=-1)
+    app = np.quantile(app, np.arange(_Q + 1) / _Q, axis=-1).T  # (S, Q+1), ascending
+    (g_lo, g_hi) = r["n_gamma"]
+    v_lo, v_hi = (float(v) for v in entry.two_v_handbook_deg)
+    return _Row(False, sign, bool(entry.sign_varies), lo, hi, lo + s * (hi - lo),
+                a_lo + s * (a_hi - a_lo), app, 0.5 * (a_lo + g_lo), 0.5 * (a_hi + g_hi),
+                True, min(v_lo, v_hi), max(v_lo, v_hi))
 
 
 def _row(entry) -> _Row:
+    if entry.optic_class == "biaxial":
+        return _biaxial_row(entry)
     iso = entry.optic_class == "isotropic"
     sign = 0 if iso else (1 if entry.sign == "+" else -1)
     lo, hi = entry.birefringence_bounds()
@@ -86,12 +152,13 @@ def _row(entry) -> _Row:
     cos_t = 1.0 - np.arange(_Q + 1) / _Q  # equal-probability steps from the axis outwards
     app = _apparent(no_mid[:, None], ne_mid[:, None], cos_t[None, :])
     return _Row(iso, sign, bool(entry.sign_varies), lo, hi, lo + s * (hi - lo),
-                no_lo + s * (no_hi - no_lo), app, 0.5 * (no_lo + ne_lo), 0.5 * (no_hi + ne_hi))
+                no_lo + s * (no_hi - no_lo), app, 0.5 * (no_lo + ne_lo), 0.5 * (no_hi + ne_hi),
+                False, np.nan if iso else 0.0, np.nan if iso else 0.0)
 
 
-@functools.lru_cache(maxsize=256)
+@functools.lru_cache(maxsize=512)
 def _cached_row(name, entry_id):
-    return _row(MINERALS[name])
+    return _row(entry(name))
 
 
 @dataclass(frozen=True)
@@ -109,6 +176,9 @@ class _Table:
     app_max: np.ndarray  # (M,)
     n_mean_lo: np.ndarray
     n_mean_hi: np.ndarray
+    biaxial: np.ndarray
+    two_v_lo: np.ndarray
+    two_v_hi: np.ndarray
 
 
 @functools.lru_cache(maxsize=64)
@@ -124,6 +194,8 @@ def _table(key) -> _Table:
         np.array([r.delta_hi for r in rows]), np.stack([r.delta_edges for r in rows]),
         app[:, :, :-1].reshape(m, -1), app[:, :, 1:].reshape(m, -1), app.max(axis=(1, 2)),
         np.array([r.n_mean_lo for r in rows]), np.array([r.n_mean_hi for r in rows]),
+        np.array([r.biaxial for r in rows]), np.array([r.two_v_lo for r in rows]),
+        np.array([r.two_v_hi for r in rows]),
     )
 
 
@@ -215,14 +287,18 @@ def _tilted(it, tab):
 
 
 def _tilt_logl(it, tab):
-    """(M,) log-likelihood of a retardation measured at a known tilt."""
+    """(M,) log-likelihood of a retardation measured at a known tilt of a uniaxial optic
+    axis (for biaxial minerals, which have no one axis, over random orientations)."""
     y, dy = _tilted(it, tab)
     lo, hi = np.minimum(y[:, :-1], y[:, 1:]), np.maximum(y[:, :-1], y[:, 1:])
     ym, dym = 0.5 * (lo + hi), 0.5 * np.abs(dy[:, :-1] + dy[:, 1:])
     d, sd = it.d * 1e3, it.sd * 1e3
     sig = _sigma(it.ev.retardation_sigma_nm or 0.0, SIGMA_FLOOR_NM, sd * ym,
                  d * dym * math.radians(it.ev.tilt_sigma_deg or 0.0))
-    return _mean_log(_log_box_gauss(it.ev.retardation_nm, d * lo, d * hi, sig))
+    at_tilt = _mean_log(_log_box_gauss(it.ev.retardation_nm, d * lo, d * hi, sig))
+    if not tab.biaxial.any():
+        return at_tilt
+    return np.where(tab.biaxial, _retardation_logl([it], tab)[0], at_tilt)
 
 
 def _birefringence_logl(ev, tab):
@@ -244,6 +320,24 @@ def _n_mean_logl(ev, tab):
     return _log_box_gauss(ev.n_mean, tab.n_mean_lo, tab.n_mean_hi, sig)
 
 
+def _two_v_range(tab):
+    """Each mineral's acute 2V range widened by `TWO_V_TOLERANCE_DEG`, within [0°, 90°]
+    (NaN for isotropic minerals)."""
+    return (np.maximum(tab.two_v_lo - TWO_V_TOLERANCE_DEG, 0.0),
+            np.minimum(tab.two_v_hi + TWO_V_TOLERANCE_DEG, 90.0))
+
+
+def _two_v_logl(two_v, sigma, tab):
+    """(M,) log-likelihood of a measured acute 2V (degrees): a Gaussian against the
+    mineral's (widened) range; an isotropic mineral, which shows no figure, `SIGN_FLOOR`
+    times a flat density over 0–90°."""
+    lo, hi = _two_v_range(tab)
+    sig = _sigma(sigma or 0.0, TWO_V_FLOOR_DEG)
+    with np.errstate(invalid="ignore"):
+        logl = _log_box_gauss(two_v, np.nan_to_num(lo), np.nan_to_num(hi), sig)
+    return np.where(tab.isotropic, math.log(SIGN_FLOOR / 90.0), logl)
+
+
 def _sign_logl(sign, tab):
     agree = (tab.sign == (1 if sign == "+" else -1)) | (tab.varies & ~tab.isotropic)
     return np.where(agree, 0.0, math.log(SIGN_FLOOR))
@@ -257,16 +351,23 @@ def _distance(x, lo, hi):
     return max(lo - x, 0.0, x - hi)
 
 
-def _support_chi2(items, signs, tab, b):
+def _support_chi2(items, signs, tab, b, two_vs=()):
     """Σ z² over the evidence for mineral index ``b`` (z: the distance from each
     measurement to the nearest value the mineral can give, in standard errors), the
-    number of terms, and whether a measured sign contradicts it."""
+    number of terms, and whether a measured sign (or a 2V, for an isotropic mineral)
+    contradicts it. ``two_vs``: the measured ``(2V, σ)`` pairs, degrees."""
     r = tab.rows[b]
     z2, k = 0.0, 0
+    v_lo, v_hi = (float(v[b]) for v in _two_v_range(tab))
+    for x, s in two_vs:
+        if not r.isotropic:
+            z2 += (_distance(x, v_lo, v_hi) / float(_sigma(s or 0.0, TWO_V_FLOOR_DEG))) ** 2
+            k += 1
     for it in items:
         ev, d, sd = it.ev, it.d * 1e3, it.sd * 1e3
         if ev.retardation_nm is not None or ev.lower_bound_nm is not None:
-            if ev.retardation_nm is not None and ev.tilt_deg is not None:
+            if (ev.retardation_nm is not None and ev.tilt_deg is not None
+                    and not r.biaxial):
                 y, dy = _tilted(it, tab)
                 lo, hi = d * y[b].min(), d * y[b].max()
                 ym, dym = y[b].max(), np.abs(dy[b]).max()
@@ -295,5 +396,5 @@ def _support_chi2(items, signs, tab, b):
     contradicted = any(
         s is not None and (r.isotropic or (not r.varies and r.sign != (1 if s == "+" else -1)))
         for s in signs
-    )
+    ) or (r.isotropic and bool(two_vs))
     return z2, k, contradicted
