@@ -212,9 +212,11 @@ def in_process(tmp_path, monkeypatch):
 
 
 def test_chart_with_minerals(tmp_path):
-    r = ok(cli("chart", "--minerals", "quartz,calcite", "--max-retardation-nm", 1200,
+    r = ok(cli("chart", "--minerals", "quartz,calcite,augite", "--max-retardation-nm", 1200,
                "--dpi", 40, "--output", "c.png", cwd=tmp_path))
     assert "quartz 0.0091" in r.stdout and "calcite 0.172" in r.stdout
+    a = tsjax.biaxial_mineral("augite")  # a biaxial mineral's line: n_γ − n_α
+    assert f"augite {float(a.n_gamma(589.3) - a.n_alpha(589.3)):.4f}" in r.stdout
     assert png(tmp_path / "c.png").shape[:2] == (260, 440)  # 11 × 6.5 in at 40 dpi
 
 

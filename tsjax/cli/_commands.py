@@ -262,8 +262,12 @@ def _mineral_lines(ax, names, max_r, max_d):
         try:
             m = tsjax.mineral(name)
         except ValueError:
-            raise CLIError(f"--minerals: unknown mineral {name!r}; known: "
-                           f"{', '.join(tsjax.minerals())}") from None
+            try:  # a biaxial mineral's line is its largest birefringence, n_γ − n_α
+                m = tsjax.biaxial_mineral(name)
+            except ValueError:
+                raise CLIError(f"--minerals: unknown mineral {name!r}; known: "
+                               f"{', '.join(tsjax.minerals())}, and the biaxial "
+                               f"{', '.join(tsjax.biaxial_minerals())}") from None
         dn = abs(float(m.birefringence(589.3)))
         if dn == 0:
             raise CLIError(f"--minerals: {m.name} is isotropic (|Δn| = 0 at 589.3 nm): it "
@@ -347,12 +351,13 @@ CHART_EPILOG = """\
 The background is the interference colour of each retardation (a plate at 45 degrees
 between the polars, CIE D65, the CIE 1931 observer); lines of constant birefringence run
 from the origin. --minerals draws the named minerals' lines (|n_e - n_o| at 589.3 nm,
-from tsjax's data) labelled by name, instead of the generic ones (give --birefringences
-too to keep those).
+or n_gamma - n_alpha for a biaxial mineral, from tsjax's data) labelled by name, instead
+of the generic ones (give --birefringences too to keep those).
 
 examples:
   tsjax chart                                   # michel_levy.png
   tsjax chart --minerals quartz,calcite,apatite,zircon --max-thickness-um 40
+  tsjax chart --minerals quartz,albite,augite,forsterite,muscovite
   tsjax chart --max-retardation-nm 3000 --dispersion calcite --output calcite_chart.png
 """
 
