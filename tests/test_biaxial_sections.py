@@ -124,3 +124,31 @@ def test_voronoi_section_of_mixed_phases():
     dunite = tsjax.voronoi_section(OLIVINE, 7, 100.0, key, (8, 8))
     np.testing.assert_array_equal(dunite.labels, one.labels)  # the same grains
     assert dunite.orientation.shape == (7, 3, 3)
+
+
+def test_biaxial_wedge_fringes_follow_the_normal_incidence_closed_form():
+    """A biaxial wedge between crossed polars (lossless faces): T(x) = sin²2ψ ·
+    sin²(π δ d(x) / λ), with δ and the vibration directions from the 2 × 2 impermeability
+    of the indicatrix section normal to z (numpy's eigh: independent of the tracer's
+    modes), d(x) = x tan α; its dark fringes are λ / (δ tan α) apart."""
+    r = np.asarray(euler_rotation(0.7, 0.4, 0.2))
+    n = np.array([1.56, 1.59, 1.60])
+    alpha, width, w, lam, pol = 10.0, 800.0, 800, 589.3, 10.0
+    wedge = tsjax.Wedge(tsjax.BiaxialMaterial(*n), alpha, orientation=r)
+    scope = tsjax.Microscope(wedge, field_of_view_um=width, model="projection",
+                             polarizer_deg=pol, analyzer_deg=pol + 90.0)
+    t = np.asarray(tsjax.render(scope, shape=(1, w), sampler=tsjax.Quadrature(1),
+                                wavelengths_nm=[lam], dtype=jnp.float64).spectrum[0, :, 0])
+    eta = (r @ np.diag(1 / n**2) @ r.T)[:2, :2]
+    u, vec = np.linalg.eigh(eta)
+    delta = 1 / np.sqrt(u[0]) - 1 / np.sqrt(u[1])
+    psi = np.deg2rad(pol) - np.arctan2(vec[1, 0], vec[0, 0])
+    x = (np.arange(w) + 0.5) * width / w
+    d_nm = 1e3 * x * np.tan(np.deg2rad(alpha))
+    np.testing.assert_allclose(t, np.sin(2 * psi) ** 2 * np.sin(np.pi * delta * d_nm / lam)
+                               ** 2, atol=1e-10)
+    assert 4 < width / (lam * 1e-3 / (delta * np.tan(np.deg2rad(alpha)))) < 20  # fringes seen
+    with pytest.raises(ValueError, match="orientation is for a BiaxialMaterial"):
+        tsjax.Wedge(QUARTZ, alpha, orientation=r)
+    with pytest.raises(ValueError, match="orientation must be orthonormal"):
+        tsjax.Wedge(tsjax.BiaxialMaterial(*n), alpha, orientation=2 * r)

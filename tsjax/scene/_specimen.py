@@ -252,28 +252,44 @@ class Wedge(Specimen):
     growing along +x from ``thickness_um`` at the left edge of the field of view.
 
     Arguments:
-        material: a `UniaxialMaterial`.
+        material: a `UniaxialMaterial` or a `BiaxialMaterial`.
         angle_deg: the wedge angle α in degrees, 0 <= α < 90.
         thickness_um: thickness at x = 0 in µm (>= 0).
-        tilt_deg, azimuth_deg: the optic axis (default: in the section, along x).
+        tilt_deg, azimuth_deg: the optic axis of a uniaxial wedge (default: in the
+            section, along x).
+        orientation: a biaxial wedge's indicatrix axes X, Y, Z as the columns of a 3 × 3
+            rotation, as `Plate` takes it (default the identity: X along x, Y along y).
 
-    Under crossed polars its dark fringes lie where ``|Δn| d = mλ``, spaced
-    ``λ / (|Δn| tan α)`` apart. The wedge ends at its thin edge: where the formula gives
-    d < 0 (points left of it, e.g. field corners with the stage turned) there is no
-    crystal, d = 0.
+    Under crossed polars its dark fringes lie where ``δ d = mλ``, δ the birefringence of
+    the section (``|n_e(t) − n_o|``, or for a biaxial wedge the difference of the two
+    indices of the indicatrix section normal to z), spaced ``λ / (δ tan α)`` apart. The
+    wedge ends at its thin edge: where the formula gives d < 0 (points left of it, e.g.
+    field corners with the stage turned) there is no crystal, d = 0.
     """
 
-    material: UniaxialMaterial
+    material: UniaxialMaterial | BiaxialMaterial
     angle_deg: jax.Array = eqx.field(converter=as_float_array)
     thickness_um: jax.Array = eqx.field(converter=as_float_array, default=0.0)
     tilt_deg: jax.Array = eqx.field(converter=as_float_array, default=90.0)
     azimuth_deg: jax.Array = eqx.field(converter=as_float_array, default=0.0)
+    orientation: jax.Array | None = eqx.field(converter=_as_rotation, default=None)
 
     def __check_init__(self):
-        _check_crystal(self)
+        _check_crystal(self, biaxial=True)
         check_finite("angle_deg", self.angle_deg, minimum=0.0)
         if not isinstance(self.angle_deg, jax.core.Tracer) and self.angle_deg >= 90:
             raise ValueError(f"angle_deg must be below 90, got {self.angle_deg}")
+        if self.biaxial:
+            if self.orientation is not None:
+                check_rotation("orientation", self.orientation)
+        elif self.orientation is not None:
+            raise ValueError("orientation is for a BiaxialMaterial; orient a uniaxial "
+                             "wedge by tilt_deg and azimuth_deg")
+
+    @property
+    def biaxial(self) -> bool:
+        """Whether the material is a `BiaxialMaterial` (static)."""
+        return isinstance(self.material, BiaxialMaterial)
 
     def local(self, x_um, y_um, wavelength_nm):
         del y_um
@@ -281,6 +297,11 @@ class Wedge(Specimen):
         # beyond the thin edge (x < −thickness/tan α: field corners with the stage turned)
         # there is no crystal, not a negative thickness
         d = jnp.maximum(d, 0.0)
+        if self.biaxial:
+            dtype = jnp.result_type(wavelength_nm)
+            r = (jnp.eye(3, dtype=dtype) if self.orientation is None
+                 else self.orientation.astype(dtype))
+            return BiaxialLocal(*self.material.indices(wavelength_nm), r, d)
         return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
                      self.tilt_deg, self.azimuth_deg, d)
 
