@@ -1,7 +1,8 @@
-"""Naming the mineral: a Bayes ranking of the minerals in `tsjax.data.MINERALS` from what
-the microscope measured — retardations of grains, a lower bound for high-order white, a
-birefringence or a birefringence·thickness product from an interference figure, a mean
-index, the optic sign.
+"""Naming the mineral: a Bayes ranking of the minerals in `tsjax.data.MINERALS` (uniaxial
+and isotropic) and `tsjax.data.BIAXIAL_MINERALS` from what the microscope measured —
+retardations of grains, a lower bound for high-order white, a birefringence or a
+birefringence·thickness product from an interference figure, a mean index, the optic sign,
+the 2V.
 
 What each item says is `fitting.identification._evidence`'s (`Evidence`); the
 likelihood of each kind of evidence against each mineral, on fixed grids of composition

@@ -1,6 +1,7 @@
-"""The likelihoods behind `identify`: each mineral of `tsjax.data.MINERALS` on fixed grids
-of composition and orientation, and the log-likelihood of each kind of evidence against
-it, plus the support test behind `Identification.no_good_match`.
+"""The likelihoods behind `identify`: each mineral of `tsjax.data.MINERALS` and
+`tsjax.data.BIAXIAL_MINERALS` on fixed grids of composition and orientation, and the
+log-likelihood of each kind of evidence against it, plus the support test behind
+`Identification.no_good_match`.
 
 The likelihood of mineral m (all in numpy, on fixed grids; `identify` states it in full):
 
@@ -14,6 +15,12 @@ The likelihood of mineral m (all in numpy, on fixed grids; `identify` states it 
   measurement against a uniform distribution over the mineral's range.
 - A measured optic sign: 1 where it agrees (or the mineral's sign varies), 0.02 where it
   does not (a sign read wrongly one time in fifty), 0.02 for isotropic minerals.
+- A measured acute 2V: a Gaussian against the mineral's 2V range widened by 3° (uniaxial
+  minerals 0–3°); isotropic minerals 0.02 / 90°.
+
+A biaxial mineral's apparent birefringence δ(k) is n_slow − n_fast of the indicatrix's
+section normal to the wave normal k; its quantiles over wave normals uniform on the sphere
+take the place of the uniaxial closed form's orientation segments.
 """
 
 from __future__ import annotations
