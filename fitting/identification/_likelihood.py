@@ -112,8 +112,8 @@ def _biaxial_apparent(n_alpha, n_beta, n_gamma, k):
     u = np.cross(k, helper)
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
     v = np.cross(k, u)
-    inv = 1.0 / np.stack([n_alpha, n_beta, n_gamma], -1)[:, None, :] ** 2  # (S, 1, 3)
-    m11, m22, m12 = ((inv * (a * b)[None]).sum(-1) for a, b in ((u, u), (v, v), (u, v)))
+    inv = 1.0 / np.stack([n_alpha, n_beta, n_gamma], -1) ** 2  # (S, 3)
+    m11, m22, m12 = (inv @ (a * b).T for a, b in ((u, u), (v, v), (u, v)))  # (S, N)
     mean, rad = 0.5 * (m11 + m22), np.hypot(0.5 * (m11 - m22), m12)
     return 1.0 / np.sqrt(mean - rad) - 1.0 / np.sqrt(mean + rad)
 
@@ -133,8 +133,8 @@ def _biaxial_row(entry) -> _Row:
     n_a = a_lo + s_mid * (a_hi - a_lo)
     n_g = n_a + lo + s_mid * (hi - lo)
     n_b = np.clip(b_lo + s_mid * (b_hi - b_lo), n_a, n_g)
-    app = np.sort(_biaxial_apparent(n_a, n_b, n_g, _directions()), axis=-1)
-    app = np.quantile(app, np.arange(_Q + 1) / _Q, axis=-1).T  # (S, Q+1), ascending
+    app = np.quantile(_biaxial_apparent(n_a, n_b, n_g, _directions()), np.arange(_Q + 1) / _Q,
+                      axis=-1).T  # (S, Q+1), ascending
     (g_lo, g_hi) = r["n_gamma"]
     v_lo, v_hi = (float(v) for v in entry.two_v_handbook_deg)
     return _Row(False, sign, bool(entry.sign_varies), lo, hi, lo + s * (hi - lo),
