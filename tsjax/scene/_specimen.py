@@ -88,6 +88,19 @@ def check_rotation(name: str, r, tolerance: float = 1e-5) -> None:
                          f"got det {np.linalg.det(m):.6g}")
 
 
+def _check_rotations(name: str, r, tolerance: float = 1e-5) -> None:
+    """`check_rotation` of each of a concrete (G, 3, 3) stack at once, naming the first
+    that fails as ``name[k]``."""
+    m = np.asarray(r, dtype=float)
+    bad = ~np.all(np.isfinite(m), axis=(1, 2))
+    if not bad.any():
+        err = np.max(np.abs(np.einsum("gji,gjk->gik", m, m) - np.eye(3)), axis=(1, 2))
+        bad = (err > tolerance) | (np.linalg.det(m) <= 0)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        check_rotation(f"{name}[{k}]", jnp.asarray(m[k]), tolerance)
+
+
 def stage_turned(orientation, stage_deg):
     """``Rz(stage) · R``: the indicatrix axes (columns of ``orientation``, (..., 3, 3))
     with the stage turned by ``stage_deg`` (degrees, counter-clockwise seen from the
@@ -373,8 +386,7 @@ class GrainSection(Specimen):
                     "where grain_materials holds a BiaxialMaterial, got "
                     f"{None if r is None else r.shape}")
             if not isinstance(r, jax.core.Tracer):
-                for k in range(g[0]):
-                    check_rotation(f"orientation[{k}]", r[k])
+                _check_rotations("orientation", r)
         elif self.orientation is not None:
             raise ValueError("orientation is for sections with a BiaxialMaterial; orient "
                              "uniaxial grains by tilt_deg and azimuth_deg")
@@ -434,15 +446,11 @@ class GrainSection(Specimen):
         r = jnp.where(jnp.asarray(is_biaxial)[..., None, None],
                       self.orientation.astype(dtype)[grain], r_uni)
         uni = (jnp.minimum(n_o, n_e), n_o, jnp.maximum(n_o, n_e))
-        indices = []
-        for k in range(3):
-            per = [m.indices(wavelength_nm)[k] if isinstance(m, BiaxialMaterial) else uni[k]
-                   for m in self.grain_materials]
-            if which is None:
-                indices.append(per[0])
-            else:  # a uniaxial material's entry is the ray's own (already picked)
-                indices.append(jnp.choose(which, [jnp.broadcast_to(v, jnp.shape(grain))
-                                                  for v in per], mode="clip"))
+        # a uniaxial material's entry is the ray's own (already picked above)
+        per = [m.indices(wavelength_nm) if isinstance(m, BiaxialMaterial) else uni
+               for m in self.grain_materials]
+        indices = [pick([jnp.broadcast_to(p[k], jnp.shape(grain)) for p in per])
+                   for k in range(3)]
         return BiaxialLocal(*indices, r, d)
 
     def materials(self):
