@@ -168,6 +168,27 @@ class Specimen(eqx.Module):
         """The materials the specimen is made of."""
         raise NotImplementedError
 
+    @property
+    def biaxial(self) -> bool:
+        """Whether any of its materials is a `BiaxialMaterial` (static: the specimen is
+        then rendered with the biaxial physics)."""
+        return any(isinstance(m, BiaxialMaterial) for m in self.materials())
+
+
+def _check_orientation(specimen, what: str) -> None:
+    """A single crystal's ``orientation``: a rotation for a biaxial material (or None, the
+    identity), and None for a uniaxial one, which ``tilt_deg``/``azimuth_deg`` orient."""
+    if specimen.biaxial:
+        if specimen.orientation is not None:
+            check_rotation("orientation", specimen.orientation)
+    elif specimen.orientation is not None:
+        raise ValueError(f"orientation is for a BiaxialMaterial; orient a uniaxial {what} by "
+                         "tilt_deg and azimuth_deg")
+
+
+def _orientation_or_identity(orientation, dtype):
+    return jnp.eye(3, dtype=dtype) if orientation is None else orientation.astype(dtype)
+
 
 def _axis(tilt_deg, azimuth_deg, stage_deg):
     return optic_axis(jnp.deg2rad(tilt_deg), jnp.deg2rad(azimuth_deg + stage_deg))
@@ -211,22 +232,13 @@ class Plate(Specimen):
 
     def __check_init__(self):
         _check_crystal(self, biaxial=True)
-        if isinstance(self.material, BiaxialMaterial):
-            if self.orientation is not None:
-                check_rotation("orientation", self.orientation)
+        _check_orientation(self, "plate")
+        if self.biaxial:
             for name in ("tilt_deg", "azimuth_deg"):
                 v = getattr(self, name)
                 if not isinstance(v, jax.core.Tracer) and np.any(np.asarray(v) != 0):
                     raise ValueError(f"{name}: a biaxial plate is oriented by orientation "
                                      f"(a 3 × 3 rotation), not by {name}; got {v}")
-        elif self.orientation is not None:
-            raise ValueError("orientation is for a BiaxialMaterial; orient a uniaxial "
-                             "plate by tilt_deg and azimuth_deg")
-
-    @property
-    def biaxial(self) -> bool:
-        """Whether the material is a `BiaxialMaterial` (static)."""
-        return isinstance(self.material, BiaxialMaterial)
 
     def axis(self, stage_deg=0.0):
         """The optic axis (..., 3) with the stage turned by ``stage_deg`` (degrees);
@@ -251,7 +263,7 @@ class Plate(Specimen):
     def local(self, x_um, y_um, wavelength_nm):
         del x_um, y_um
         if self.biaxial:
-            r = self._orientation().astype(jnp.result_type(wavelength_nm))
+            r = _orientation_or_identity(self.orientation, jnp.result_type(wavelength_nm))
             return BiaxialLocal(*self.material.indices(wavelength_nm), r, self.thickness_um)
         return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
                      self.tilt_deg, self.azimuth_deg, self.thickness_um)
@@ -292,17 +304,7 @@ class Wedge(Specimen):
         check_finite("angle_deg", self.angle_deg, minimum=0.0)
         if not isinstance(self.angle_deg, jax.core.Tracer) and self.angle_deg >= 90:
             raise ValueError(f"angle_deg must be below 90, got {self.angle_deg}")
-        if self.biaxial:
-            if self.orientation is not None:
-                check_rotation("orientation", self.orientation)
-        elif self.orientation is not None:
-            raise ValueError("orientation is for a BiaxialMaterial; orient a uniaxial "
-                             "wedge by tilt_deg and azimuth_deg")
-
-    @property
-    def biaxial(self) -> bool:
-        """Whether the material is a `BiaxialMaterial` (static)."""
-        return isinstance(self.material, BiaxialMaterial)
+        _check_orientation(self, "wedge")
 
     def local(self, x_um, y_um, wavelength_nm):
         del y_um
@@ -311,9 +313,7 @@ class Wedge(Specimen):
         # there is no crystal, not a negative thickness
         d = jnp.maximum(d, 0.0)
         if self.biaxial:
-            dtype = jnp.result_type(wavelength_nm)
-            r = (jnp.eye(3, dtype=dtype) if self.orientation is None
-                 else self.orientation.astype(dtype))
+            r = _orientation_or_identity(self.orientation, jnp.result_type(wavelength_nm))
             return BiaxialLocal(*self.material.indices(wavelength_nm), r, d)
         return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
                      self.tilt_deg, self.azimuth_deg, d)
@@ -402,12 +402,6 @@ class GrainSection(Specimen):
             lo, hi = int(labels.min()), int(labels.max())
             if lo < 0 or hi >= g[0]:
                 raise ValueError(f"labels must index the {g[0]} grains, got {lo}..{hi}")
-
-    @property
-    def biaxial(self) -> bool:
-        """Whether any grain's material is a `BiaxialMaterial` (static: the section is
-        then rendered with the biaxial physics)."""
-        return any(isinstance(m, BiaxialMaterial) for m in self.grain_materials)
 
     def local(self, x_um, y_um, wavelength_nm):
         h, w = self.labels.shape
