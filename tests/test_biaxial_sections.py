@@ -152,3 +152,28 @@ def test_biaxial_wedge_fringes_follow_the_normal_incidence_closed_form():
         tsjax.Wedge(QUARTZ, alpha, orientation=r)
     with pytest.raises(ValueError, match="orientation must be orthonormal"):
         tsjax.Wedge(tsjax.BiaxialMaterial(*n), alpha, orientation=2 * r)
+
+
+def test_mixed_section_gradients_match_finite_differences():
+    """The mixed section's image is differentiable in the thickness and in an olivine
+    grain's orientation (its Euler angles): reverse mode against central differences, x64,
+    and finite where a uniaxial grain switches frames (the where on n_e ≥ n_o)."""
+    labels = _quarters()
+
+    def mean_spectrum(params):
+        d, phi = params[0], params[1]
+        r = jnp.stack([euler_rotation(phi, 1.1, -0.3), jnp.eye(3), jnp.eye(3), jnp.eye(3)])
+        section = tsjax.GrainSection(labels, 800.0, [0.0, 30.0, 55.0, 80.0],
+                                     [0.0, 10.0, -40.0, 120.0], (OLIVINE, QUARTZ, CALCITE),
+                                     jnp.array([0, 1, 2, 1]), thickness_um=d, orientation=r)
+        scope = tsjax.Microscope(section, field_of_view_um=800.0)
+        return jnp.mean(tsjax.render(scope, **KW).spectrum)
+
+    p = jnp.asarray([30.0, 0.4])
+    g = jax.grad(mean_spectrum)(p)
+    h = np.array([1e-4, 1e-6])
+    fd = [(mean_spectrum(p + h[i] * jnp.eye(2)[i]) - mean_spectrum(p - h[i] * jnp.eye(2)[i]))
+          / (2 * h[i]) for i in range(2)]
+    assert np.all(np.isfinite(np.asarray(g)))
+    np.testing.assert_allclose(np.asarray(g), np.asarray(fd), rtol=1e-5, atol=1e-9)
+    assert abs(float(g[1])) > 1e-4  # the orientation does move the image
