@@ -10,3 +10,28 @@ import jax  # noqa: E402
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_dtype_promotion", "strict")
 jax.config.update("jax_numpy_rank_promotion", "raise")
+
+
+# The scopes that take longest, longest first (seconds with a cold compilation cache on a
+# 2-core machine: 250, 235, 190, 160, 130, 130, 95, 80, 55). pyproject runs pytest-xdist
+# with `--dist loadscope --no-loadscope-reorder`: scopes are handed out in collection
+# order, so the long ones start first and the many short ones fill in at the end
+# (longest-processing-time-first). xdist's own reordering, by the number of tests in a
+# scope, started the notebooks (6 tests, 280 s) last, and one worker ran them alone.
+_LONGEST_FIRST = (
+    "tests/test_fit_conoscopic.py", "tests/test_cli.py", "tests/test_map.py",
+    "tests/test_biaxial.py", "tests/test_photographs.py", "tests/test_fit_orthoscopic.py",
+    "tests/test_notebooks.py::Test_05", "tests/test_notebooks.py::Test_03",
+    "tests/test_notebooks.py::Test_04",
+)
+
+
+def _rank(item):
+    for i, prefix in enumerate(_LONGEST_FIRST):
+        if item.nodeid.startswith(prefix):
+            return i
+    return len(_LONGEST_FIRST)
+
+
+def pytest_collection_modifyitems(config, items):
+    items.sort(key=_rank)  # stable: the rest keep their order

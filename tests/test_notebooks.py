@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 import nbformat
-import pytest
 from jupyter_client.kernelspec import KernelSpecManager
 from jupyter_client.manager import AsyncKernelManager
 from nbclient import NotebookClient
@@ -33,8 +32,7 @@ def test_the_kernel_is_this_interpreter():
     assert argv[:3] == [sys.executable, "-m", "ipykernel_launcher"], argv
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name for p in NOTEBOOKS])
-def test_notebook_runs(path, monkeypatch):
+def _run(path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")  # the kernel inherits the environment
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(
@@ -42,3 +40,21 @@ def test_notebook_runs(path, monkeypatch):
         resources={"metadata": {"path": str(path.parent)}},
     )
     client.execute()  # raises CellExecutionError, with the traceback, if any cell fails
+
+
+def _notebook_class(path):
+    def test_runs_top_to_bottom(self, monkeypatch):
+        _run(path, monkeypatch)
+
+    return type(f"Test_{path.stem}", (), {
+        "__doc__": f"{path.name} runs top to bottom.", "test_runs_top_to_bottom":
+        test_runs_top_to_bottom})
+
+
+# One class per notebook: pytest-xdist's `loadscope` hands each class to a worker of its
+# own, so that the notebooks (20-90 s each) spread over the workers instead of queuing on
+# one.
+for _path in NOTEBOOKS:
+    _cls = _notebook_class(_path)
+    globals()[_cls.__name__] = _cls
+del _path, _cls

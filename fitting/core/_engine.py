@@ -384,7 +384,7 @@ def _compiled(problem: Problem, names: tuple):
     # The refinement's render kernels are arithmetic-bound: on CPU prefer 512-bit vectors
     # (as tsjax.render does; 1.4–1.6 × where the CPU has AVX-512). Not for the vmapped
     # start costs: with it, XLA's CPU backend (jax 0.10) returned wrong costs once the
-    # batch of starts reached ~64 (every start scored alike); tests/test_fitting.py checks
+    # batch of starts reached ~64 (every start scored alike); tests/test_fit_conoscopic.py checks
     # that batched and single costs agree.
     cpu = jax.default_backend() == "cpu" and not os.environ.get("TSJAX_NO_WIDE_VECTORS")
     options = {"xla_cpu_prefer_vector_width": 512} if cpu else None
