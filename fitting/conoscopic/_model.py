@@ -12,6 +12,7 @@ image's frame.)
 
 from __future__ import annotations
 
+import functools
 import math
 
 import jax
@@ -48,18 +49,24 @@ def _kernel(var, dtype):
     return w / w.sum()
 
 
+@functools.cache
+def _taps(n):
+    """(2·taps + 1, n, n) one-hot: row i of tap t picks the edge-padded sample i + t − taps."""
+    t = np.arange(-_BLUR_TAPS, _BLUR_TAPS + 1)[:, None]
+    j = np.clip(np.arange(n)[None, :] + t, 0, n - 1)
+    return np.eye(n)[j]
+
+
 def _blur(img, var_y, var_x=None):
     """Separable Gaussian blur of (H, W, 3), variances in cells² along rows (y) and
-    columns (x) (edge-padded)."""
+    columns (x) (edge-padded), as two small matrix products: a fit's Jacobian carries
+    every parameter's tangent through it, and XLA compiles a product in a fraction of
+    the time that 2 × 9 shifted slices take (the same sums, in another order)."""
     var_x = var_y if var_x is None else var_x
-    n = _BLUR_TAPS
     h, wd = img.shape[:2]
-    w = _kernel(var_y, img.dtype)
-    p = jnp.pad(img, ((n, n), (0, 0), (0, 0)), mode="edge")
-    img = sum(w[i] * p[i:i + h] for i in range(2 * n + 1))
-    w = _kernel(var_x, img.dtype)
-    p = jnp.pad(img, ((0, 0), (n, n), (0, 0)), mode="edge")
-    return sum(w[i] * p[:, i:i + wd] for i in range(2 * n + 1))
+    ky = jnp.einsum("t,tij->ij", _kernel(var_y, img.dtype), jnp.asarray(_taps(h), img.dtype))
+    kx = jnp.einsum("t,tij->ij", _kernel(var_x, img.dtype), jnp.asarray(_taps(wd), img.dtype))
+    return jnp.einsum("ij,jwc,vw->ivc", ky, img, kx)
 
 
 def _pupil(values, data):
