@@ -338,8 +338,10 @@ def test_gradients_are_finite_along_an_optic_axis():
     _, (g_p, g_k) = value_and_grad(jnp.asarray(params), jnp.asarray(kx), jnp.asarray(ky))
     h = 1e-6
     steps = np.concatenate([np.eye(7), -np.eye(7)]) * h
-    vals = jax.jit(jax.vmap(t, in_axes=(0, 0, None)))(
-        jnp.asarray(params + steps[:, :6]), jnp.asarray(kx + steps[:, 6]), jnp.asarray(ky))
+    # the values from the same compiled program (a second program of this graph would
+    # cost ~10 s of compilation)
+    vals = np.array([value_and_grad(jnp.asarray(params + s[:6]), jnp.asarray(kx + s[6]),
+                                    jnp.asarray(ky))[0] for s in steps])
     fd = (vals[:7] - vals[7:]) / (2 * h)
     np.testing.assert_allclose(np.append(g_p, g_k), fd, rtol=1e-5, atol=1e-7)
 
