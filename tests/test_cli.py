@@ -353,7 +353,7 @@ def test_map_of_a_stack_writes_the_map_poles_grains_and_fabric(tmp_path):
     r = ok(cli("map", *names, "--polarizer", *pols, "--illumination", "0,0", "0,0", "0,0",
                "0,0", "0.15,0", "0,0.15", "--mineral", "quartz", "--thickness-um", 30,
                "--pixel-um", 10, "--pole-figure", "poles.png", "--csv", "grains.csv",
-               "--report", "map.json", cwd=tmp_path))
+               "--report", "map.json", "--background", cwd=tmp_path))
     assert "grains" in r.stdout
     png(tmp_path / "map.png")
     png(tmp_path / "poles.png")
@@ -362,6 +362,9 @@ def test_map_of_a_stack_writes_the_map_poles_grains_and_fabric(tmp_path):
     report = json.loads((tmp_path / "map.json").read_text())
     assert math.isclose(sum(report["fabric"]["eigenvalues"]), 1.0, rel_tol=1e-6)
     assert report["n_grains"] == len(rows) - 1
+    # the renders have neither stray light nor vignetting (8-bit files: a floor of ~0.002)
+    assert max(abs(b) for b in report["background"]) < 0.01, report["background"]
+    assert abs(report["vignetting"]) < 0.05, report["vignetting"]
     refused(cli("map", *names, "--illumination", "0,0", "fast", cwd=tmp_path),
             "--illumination")
 

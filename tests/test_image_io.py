@@ -343,6 +343,14 @@ def test_degrade_defaults_are_the_identity_and_gains_multiply():
     np.testing.assert_allclose(out, np.clip(img * np.array(gains) * 0.8 + 0.05, 0, 1), atol=F32)
     # the sensor clips: an over-exposed image saturates at 1
     assert fitting.degrade(img, exposure=10.0).max() == 1.0
+    # vignetting: × (1 + v ρ²), ρ from the frame's centre over the half-diagonal, before
+    # the background; a 4 × 6 frame's corner pixel centre sits at ρ² = (2.5² + 1.5²)/13
+    flat = np.full((4, 6, 3), 0.5)
+    out = fitting.degrade(flat, vignetting=-0.3, background=0.01)
+    rho2 = (2.5**2 + 1.5**2) / 13.0
+    np.testing.assert_allclose(out[0, 0], 0.5 * (1 - 0.3 * rho2) + 0.01, atol=F32)
+    np.testing.assert_allclose(out[1, 2], 0.5 * (1 - 0.3 * (0.5**2 + 0.5**2) / 13.0) + 0.01,
+                               atol=F32)
 
 
 def test_degrade_noise_has_the_asked_std_and_is_deterministic():
@@ -399,6 +407,7 @@ def test_degrade_bad_settings_raise_value_errors_naming_the_argument():
         "gains": [(1.0, 2.0), -1.0, (1.0, np.inf, 1.0), "red"],
         "exposure": [-0.1, np.nan, (1.0, 2.0)],
         "background": [(0.1, 0.2), np.inf],
+        "vignetting": [-0.95, np.nan, (0.1, 0.2)],
         "blur_px": [-1.0, np.inf],
         "shift_px": [1.0, (1.0, np.nan), (1, 2, 3)],
         "noise": [-0.01, np.nan],

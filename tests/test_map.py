@@ -24,6 +24,8 @@ BEAMS = [None] * 4 + [(0.15, 0.0), (0.0, 0.15), (-0.15, 0.0), (0.0, -0.15)]
 # grains' c-axes (tilt, azimuth of the upward end), one of each kind of orientation
 TILTS = np.array([8.0, 25.0, 40.0, 55.0, 70.0, 85.0])
 AZIMUTHS = np.array([30.0, -120.0, 75.0, 160.0, -40.0, 110.0])
+# the camera: white balance, stray light (10 × the 8° grain's light) and corners 30 % darker
+GAINS, BACKGROUND, VIGNETTING = (0.9, 1.0, 1.1), (0.012, 0.008, 0.016), -0.3
 
 
 def _lower(tilt, az):
@@ -38,7 +40,8 @@ def section():
 
 
 def _stack(section, stage=None, seed=0):
-    """The 8-image fabric-analyser stack, MC-rendered and degraded (float32 renders)."""
+    """The 8-image fabric-analyser stack, MC-rendered and degraded (float32 renders): the
+    camera's gains, background and vignetting, noise and mis-registration."""
     rng = np.random.default_rng(seed)
     images = []
     for i, (p, k) in enumerate(zip(POLARS, BEAMS, strict=True)):
@@ -49,7 +52,8 @@ def _stack(section, stage=None, seed=0):
         img = tsjax.render(scope, shape=(SIZE, SIZE), n_rays=SIZE * SIZE * 40 * 8,
                            key=jax.random.key(10 * seed + i))
         images.append(fitting.degrade(np.asarray(img.linear_rgb), seed=seed + i,
-                                      gains=(0.9, 1.0, 1.1), noise=0.01,
+                                      gains=GAINS, background=BACKGROUND,
+                                      vignetting=VIGNETTING, noise=0.01,
                                       shift_px=tuple(rng.uniform(-0.2, 0.2, 2))))
     return np.stack(images)
 
@@ -62,7 +66,8 @@ def stack(section):
 @pytest.fixture(scope="module")
 def omap(stack):
     return fitting.fit_orthoscopic_map(stack, polarizer_deg=POLARS, illumination=BEAMS,
-                                       material="quartz", thickness_um=30.0, pixel_um=10.0)
+                                       material="quartz", thickness_um=30.0, pixel_um=10.0,
+                                       background=True)
 
 
 def _grain_errors(grains, section):
@@ -105,7 +110,11 @@ def test_map_recovers_the_c_axes_and_the_dip(omap, section):
     assert np.median(pixel_error) < 1.5, np.median(pixel_error)
     assert omap.c_axis.shape == (SIZE, SIZE, 3) and np.all(omap.c_axis[..., 2] <= 0)
     assert np.all(np.isfinite(omap.uncertainty_deg)) and np.all(omap.uncertainty_deg > 0)
-    np.testing.assert_allclose(omap.gains / omap.gains[1], [0.9, 1.0, 1.1], rtol=0.03)
+    # the camera, common to the stack (without it: median 3.1°, the quality 2.4 × the noise)
+    np.testing.assert_allclose(omap.gains / omap.gains[1], GAINS, rtol=0.03)
+    np.testing.assert_allclose(omap.background, BACKGROUND, atol=0.003)
+    assert abs(omap.vignetting - VIGNETTING) < 0.03, omap.vignetting
+    assert np.nanmedian(omap.quality) < 1.2 * 0.01  # the noise
     grains = omap.segment()
     sizes = np.bincount(np.asarray(section.labels).reshape(-1))
     big = sizes >= 100  # the 49-px grain is all boundary at this resolution
@@ -176,7 +185,8 @@ def test_a_wrong_nominal_thickness_is_fitted_away(stack, section):
     want = _lower(TILTS[truth], AZIMUTHS[truth])
     err = lambda m: np.median(np.rad2deg(np.arccos(np.clip(np.abs(np.sum(
         m.c_axis * want, -1)), 0, 1))))
-    kw = dict(polarizer_deg=POLARS, illumination=BEAMS, material="quartz", thickness_um=33.0)
+    kw = dict(polarizer_deg=POLARS, illumination=BEAMS, material="quartz", thickness_um=33.0,
+              background=True)
     wrong = fitting.fit_orthoscopic_map(stack, **kw)
     fitted = fitting.fit_orthoscopic_map(stack, **kw, fit_thickness=True)
     assert wrong.thickness_um == 33.0 and wrong.thickness_sigma_um is None
@@ -286,7 +296,9 @@ def test_sharded_over_devices_equals_one_device_in_float32():
                                           devices=jax.devices()[:1])
         assert not jax.config.jax_enable_x64  # the default float32 path
         np.testing.assert_allclose(many.c_axis, one.c_axis, atol=2e-5)
-        np.testing.assert_allclose(many.retardation_nm, one.retardation_nm, rtol=1e-4)
+        # (a floor of 1e-4 of the largest: a near-extinct pixel, Γ ≈ 5 nm, is ill-conditioned)
+        np.testing.assert_allclose(many.retardation_nm, one.retardation_nm, rtol=1e-4,
+                                   atol=1e-4 * np.nanmax(one.retardation_nm))
         assert (many.dip_resolved == one.dip_resolved).all()
         truth = np.asarray(sec.labels)
         t, a = np.asarray(sec.tilt_deg)[truth], np.asarray(sec.azimuth_deg)[truth]

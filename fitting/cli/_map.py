@@ -97,7 +97,8 @@ def run_map(args) -> int:
             mask=mask, registered=args.registered, pixel_um=args.pixel_um,
             mounting=None if args.mounting == "none" else "standard",
             illuminant=args.illuminant, wavelength_bins=args.wavelength_bins,
-            fit_thickness=args.fit_thickness, progress=False)
+            fit_thickness=args.fit_thickness, background=args.background,
+            vignetting=not args.no_vignetting, progress=False)
         bar.done()
         bar.start("segmenting")
         grains = omap.segment(threshold_deg=args.threshold_deg, min_size_px=args.min_size_px)
@@ -131,7 +132,9 @@ def run_map(args) -> int:
                 polarizer_deg=pol, accessory=accessory, illumination=beams,
                 mineral=args.mineral, thickness_um=omap.thickness_um,
                 thickness_sigma_um=omap.thickness_sigma_um,
-                gains=[float(g) for g in omap.gains], n_grains=len(grains),
+                gains=[float(g) for g in omap.gains],
+                background=[float(b) for b in omap.background],
+                vignetting=float(omap.vignetting), n_grains=len(grains),
                 fitted_pixels=int(omap.mask.sum()),
                 median_uncertainty_deg=float(np.nanmedian(grains.uncertainty_deg)),
                 dip_resolved_fraction=float(np.mean(grains.dip_resolved)))
@@ -148,7 +151,9 @@ def run_map(args) -> int:
             written.append(args.report)
         bar.done()
     print(f"{len(grains)} grains in {int(omap.mask.sum())} pixels; camera gains "
-          + ", ".join(f"{g:.3f}" for g in omap.gains))
+          + ", ".join(f"{g:.3f}" for g in omap.gains) + ", background "
+          + ", ".join(f"{b:.4f}" for b in omap.background)
+          + f", vignetting {omap.vignetting:+.3f}")
     if fabric is not None:
         print(fabric)
     print(f"wrote {', '.join(written) or 'nothing'} in {time.perf_counter() - t0:.1f} s")
@@ -207,6 +212,11 @@ def register(sub) -> None:
     p.add_argument("--fit-thickness", action="store_true",
                    help="fit one thickness for the section (0.7–1.4 × --thickness-um, "
                         "pinned by the oblique --illumination images)")
+    p.add_argument("--background", action="store_true",
+                   help="fit a background common to the stack (stray light: extinct grains "
+                        "grey, not black)")
+    p.add_argument("--no-vignetting", action="store_true",
+                   help="hold the camera's radial fall-off at 0 (fitted by default)")
     p.add_argument("--mask", metavar="MASK", help="the section's pixels (white)")
     p.add_argument("--pixel-um", type=positive_float, metavar="UM",
                    help="the pixel size, for the coordinates in the tables")

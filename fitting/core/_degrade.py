@@ -23,6 +23,7 @@ def degrade(
     gains=(1.0, 1.0, 1.0),
     exposure: float = 1.0,
     background=0.0,
+    vignetting: float = 0.0,
     blur_px: float = 0.0,
     shift_px=(0.0, 0.0),
     noise: float = 0.0,
@@ -45,8 +46,11 @@ def degrade(
 
     1. ``signal = exposure * gains * image``: exposure (a scalar) and per-channel gains
        (the white balance: a scalar or 3 values, >= 0).
-    2. ``+ background``: stray light, in units of full scale, a scalar or 3 values, added
-       after the gains (negative: a black level subtracted too far).
+    2. Vignetting: the signal × ``1 + vignetting · ρ²``, ρ the distance from the image's
+       centre over its half-diagonal (negative: the corners darker, as a microscope
+       camera's are; at least −0.9), then ``+ background``: stray light, in units of
+       full scale, a scalar or 3 values, added after the gains (negative: a black level
+       subtracted too far).
     3. Blur: a Gaussian point spread of standard deviation ``blur_px`` pixels (a sampled
        kernel truncated at 4 sigma, normalised to sum 1, separable; the image is
        mirrored at its edges, so a uniform image stays uniform).
@@ -92,6 +96,10 @@ def degrade(
     gains = _per_channel(gains, "gains", nonnegative=True)
     exposure = _scalar(exposure, "exposure", nonnegative=True)
     background = _per_channel(background, "background", nonnegative=False)
+    vignetting = _scalar(vignetting, "vignetting", nonnegative=False)
+    if vignetting < -0.9:
+        raise ValueError(f"vignetting must be at least -0.9 (the corners still lit); got "
+                         f"{vignetting!r}")
     blur_px = _scalar(blur_px, "blur_px", nonnegative=True)
     shift = np.asarray(shift_px, dtype=float) if _numeric(shift_px) else None
     if shift is None or shift.shape != (2,) or not np.all(np.isfinite(shift)):
@@ -129,7 +137,10 @@ def degrade(
     except (TypeError, ValueError) as err:
         raise ValueError(f"seed must be an int or a numpy Generator; got {seed!r}") from err
 
-    x = x * (exposure * gains) + background
+    x = x * (exposure * gains)
+    if vignetting != 0.0:
+        x = x * (1.0 + vignetting * frame_rho2(x.shape[:2]))[..., None]
+    x = x + background
     if blur_px > 0.0:
         x = _gaussian_blur(x, blur_px)
     for axis in (0, 1):
@@ -260,3 +271,11 @@ def _jpeg_round_trip(encoded: np.ndarray, quality: int) -> np.ndarray:
     buf.seek(0)
     with Image.open(buf) as im:
         return np.asarray(im.convert("RGB"), dtype=np.float64) / 255.0
+
+
+def frame_rho2(shape):
+    """ρ² at every pixel centre of an (H, W) frame: the squared distance from the frame's
+    centre over its half-diagonal's (1 in the corners)."""
+    h, w = shape
+    y, x = np.mgrid[0:h, 0:w] + 0.5
+    return ((x - w / 2) ** 2 + (y - h / 2) ** 2) / ((h * h + w * w) / 4)

@@ -8,7 +8,7 @@
   dip choices, damped Gauss–Newton (and why it is not the engine's);
 - `_tiles`: that fit vmapped, compiled once per stack setup, over host tiles sharded over
   the JAX devices;
-- `_gains`: the camera's per-channel gains, common to the stack;
+- `_gains`: the camera common to the stack (gains, background, vignetting);
 - `_results`: `OrientationMap`, `Grains`, the values and errors derived, CSV tables;
 - `_segment`: `OrientationMap.segment`: misorientation, region merging, the grains' fits;
 - `_fit`: `fit_orthoscopic_map`, the entry point.

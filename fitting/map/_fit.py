@@ -36,7 +36,8 @@ import numpy as np
 import tsjax
 
 from ..core._common import as_fit_accessory, as_material, per_image, rgb_weights, tabulated
-from ._gains import _solve_gains
+from ..core._degrade import frame_rho2
+from ._gains import _solve_camera, corrected
 from ._input import _as_stack, _register
 from ._physics import _GENERIC_N, _NOMINAL_UM, _REFERENCE_NM, _curve, _Setup
 from ._results import (
@@ -60,7 +61,8 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
                         analyzer_offset_deg=90.0, mounting="standard", registered=False,
                         pixel_um=None, illuminant="D65", wavelength_bins=None, steps=1,
                         max_retardation_nm=3000.0, tile_pixels=2**11, devices=None,
-                        gain_samples=2048, gain_iterations=6, fit_thickness=False,
+                        gain_samples=2048, gain_iterations=6, background=False,
+                        vignetting=True, fit_thickness=False,
                         progress=None) -> OrientationMap:
     """Fit the orientation of every pixel of a section from a stack of orthoscopic images.
 
@@ -98,8 +100,18 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
             several forced host devices).
         devices: the JAX devices to shard the pixels over (default all of the default
             backend's).
-        gain_samples, gain_iterations: pixels and rounds used to solve the camera's gains
-            first.
+        gain_samples, gain_iterations: pixels and rounds used to solve the camera first.
+        background: fit a per-channel background common to the stack (stray light, a
+            black level: ``OrientationMap.background``) where extinct grains are grey, not
+            black; else 0 (the default: a constant background also takes up the sensor's
+            clipping of the noise in the dark images, which is not constant, and that
+            costs the dip of ~1 % of the grains of `benchmarks/fabric.py`).
+        vignetting: fit a radial fall-off common to the stack, the camera seeing
+            ``1 + vignetting · ρ²`` times the light (ρ a pixel's distance from the frame's
+            centre over its half-diagonal: `fitting.degrade`'s ``vignetting``;
+            ``OrientationMap.vignetting``), else 0. With both, the camera is
+            ``model · gains · (1 + v ρ²) + background`` per channel: the stage turns the
+            section, not the camera, so the fall-off stays centred in registered images.
         fit_thickness: with the material, ``thickness_um`` and oblique ``illumination``
             given, fit one thickness for the whole section (0.7–1.4 × ``thickness_um``,
             which is then the nominal value): at normal incidence a wrong thickness trades
@@ -235,27 +247,37 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
     if tile < 1:
         raise ValueError(f"tile_pixels must be positive, got {tile_pixels}")
 
-    gains = _solve_gains(setup, flat, vflat, pick, data, tile, devices, gain_samples,
-                         gain_iterations)
+    if background not in (True, False) or vignetting not in (True, False):
+        raise ValueError(f"background and vignetting must be True or False, got "
+                         f"{background!r} and {vignetting!r}")
+    r2 = frame_rho2((h, w)).reshape(-1)
+
+    def solve_camera():
+        cam = _solve_camera(setup, flat, vflat, r2, pick, data, tile, devices, gain_samples,
+                            gain_iterations, background, vignetting)
+        return (cam,) + corrected(flat, vflat, r2, cam)
+
+    cam, target, weight = solve_camera()
     thickness_sigma = None
     for round_ in range(_THICKNESS_ROUNDS if fit_thickness else 0):
-        if round_:  # the gains again at the new thickness, which they had made up for
-            gains = _solve_gains(setup, flat, vflat, pick, data, tile, devices, gain_samples,
-                                 gain_iterations)
+        if round_:  # the camera again at the new thickness, which it had made up for
+            cam, target, weight = solve_camera()
         before = float(thickness_um)
         thickness_um, thickness_sigma, _ = fit_thickness_scale(
-            setup, flat, vflat, pick, (h, w), jnp.asarray(gains, float), data, tile, devices,
-            max_retardation_nm, before, coarse=round_ == 0)
+            setup, target, weight, pick, (h, w), jnp.asarray(cam.gains, float), data, tile,
+            devices, max_retardation_nm, before, coarse=round_ == 0)
         data.update(thickness_um=jnp.asarray(thickness_um))
         values, curve, gap = _curve(data, setup, max_retardation_nm)
         data.update(curve=curve, curve_values=values, curve_gap=gap)
         if round_ and abs(thickness_um - before) < max(thickness_sigma, 2e-3 * before):
             break
     show = pick.size > 2**18 if progress is None else bool(progress)
-    u, cost, ata, ratio = _run_tiled(setup, flat[pick], vflat[pick], jnp.asarray(gains, float),
-                                     data, tile, devices, progress=show)
+    gains = cam.gains
+    u, cost, ata, ratio = _run_tiled(setup, target[pick], weight[pick],
+                                     jnp.asarray(gains, float), data, tile, devices,
+                                     progress=show)
     out = _derived(u, mode, material)
-    n_obs = 3 * vflat[pick].sum(1)
+    n_obs = 3 * vflat[pick].sum(1)  # the images that see the pixel
     sigma = _axis_sigma_deg(u if mode == "axis" else None, ata, cost, int(3 * n) - 2)
     resolved = _dip_resolved(ratio, setup, n_obs)
 
@@ -276,7 +298,9 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
     else:
         gamma = out["retardation_nm"]
         az = full(out["azimuth_deg"]) if "azimuth_deg" in out else None
-    problem = dict(target=flat, valid=vflat, gains=jnp.asarray(gains, float), data=data,
+    # valid: which images see a pixel; weight: the camera-corrected weights of its fits
+    problem = dict(target=target, valid=vflat, weight=weight,
+                   gains=jnp.asarray(gains, float), data=data,
                    setup=setup, tile=tile, devices=devices, material=material,
                    thickness_um=thickness_um)
     return OrientationMap(
@@ -284,6 +308,7 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         azimuth_deg=az, tilt_deg=tilt, c_axis=c_axis,
         dip_resolved=full(resolved, False).astype(bool),
         uncertainty_deg=full(sigma), quality=full(np.sqrt(cost / np.maximum(n_obs, 1))),
-        mask=fitted, gains=np.asarray(gains), pixel_um=float(pixel_um or 1.0),
+        mask=fitted, gains=np.asarray(gains), background=np.asarray(cam.background),
+        vignetting=float(cam.vignetting), pixel_um=float(pixel_um or 1.0),
         _problem=problem, thickness_um=None if thickness_um is None else float(thickness_um),
         thickness_sigma_um=thickness_sigma)

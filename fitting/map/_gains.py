@@ -1,7 +1,17 @@
-"""The camera's per-channel gains, common to a map's stack, solved first on a sample of
-pixels (a Gauss–Newton step in the gains with every pixel's parameters eliminated)."""
+"""The camera of a map's stack, common to every image and pixel, solved first on a sample
+of pixels: per-channel gains, a per-channel background (stray light, a black level) and a
+radial vignetting (a Gauss–Newton step in them with every pixel's own parameters
+eliminated).
+
+The camera sees ``model · gains · f + background`` with ``f = 1 + vignetting · ρ²`` (ρ a
+pixel's distance from the frame's centre over its half-diagonal; `fitting.degrade`'s
+definition). A pixel's residual is the same with its target and weight corrected,
+``t' = (t − background)/f`` and ``w' = w f²``, against ``model · gains``: so the per-pixel
+fits (`fitting.map._solve`) see the corrected stack and only the gains, unchanged."""
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -11,45 +21,78 @@ from ._physics import _model, _Setup
 from ._solve import _bound_residual, _linearised
 from ._tiles import _run_tiled
 
+_VIGNETTING_BOUNDS = (-0.9, 3.0)
 
-def _gain_terms(u, target, weight, gains, data, setup):
-    """One pixel's share of the Gauss–Newton step on the gains with its own parameters
-    eliminated (Schur complement): ``(S (3, 3), v (3,))``, the step being −(ΣS)⁻¹ Σv."""
+
+class MapCamera(NamedTuple):
+    """The camera common to a map's stack (numpy)."""
+
+    gains: np.ndarray       # (3,)
+    background: np.ndarray  # (3,), in units of full scale
+    vignetting: float       # brightness ∝ 1 + vignetting · ρ²
+
+
+def corrected(flat, vflat, r2, camera: MapCamera):
+    """The targets (P, N, 3) and weights (P, N) that the pixel fits see: their residual
+    against ``model · gains`` is the camera's."""
+    f = 1.0 + camera.vignetting * r2
+    return ((flat - camera.background[None, None, :]) / f[:, None, None],
+            vflat * (f * f)[:, None])
+
+
+def _camera_terms(u, target, weight, r2, gains, vignetting, data, setup):
+    """One pixel's share of the Gauss–Newton step on the camera (gains, background,
+    vignetting: 7 values), its own parameters eliminated (Schur complement): ``(S (7, 7),
+    v (7,))``, the step being −(ΣS)⁻¹ Σv. ``target`` and ``weight`` are corrected."""
     ju, r = _linearised(_bound_residual(target, weight, gains, data, setup), u)
-    m = _model(u, data, setup) * jnp.sqrt(weight)[:, None]  # ∂r/∂g_c, channel by channel
-    jg = (m[:, :, None] * jnp.eye(3)[None]).reshape(-1, 3)
-    a = ju.T @ ju + 1e-12 * jnp.eye(2)
-    b = ju.T @ jg
-    s = jg.T @ jg - b.T @ jnp.linalg.solve(a, b)
-    v = jg.T @ r - b.T @ jnp.linalg.solve(a, ju.T @ r)
+    f = 1.0 + vignetting * r2
+    sw = jnp.sqrt(weight)[:, None]                      # √w' = √w · f
+    m = _model(u, data, setup)                          # (N, 3)
+    eye = jnp.eye(3, dtype=m.dtype)[None]
+    jg = ((m * sw)[:, :, None] * eye).reshape(-1, 3)    # ∂r/∂gains
+    jb = jnp.broadcast_to((sw / f)[:, :, None] * eye, m.shape + (3,)).reshape(-1, 3)
+    jv = (m * gains[None, :] * sw * (r2 / f)).reshape(-1, 1)
+    jc = jnp.concatenate([jg, jb, jv], axis=1)
+    a = ju.T @ ju + 1e-12 * jnp.eye(2, dtype=m.dtype)
+    b = ju.T @ jc
+    s = jc.T @ jc - b.T @ jnp.linalg.solve(a, b)
+    v = jc.T @ r - b.T @ jnp.linalg.solve(a, ju.T @ r)
     return s, v
 
 
 # one program per stack setup (static) and sample shape
-_batched_gain_terms = jax.jit(jax.vmap(_gain_terms, in_axes=(0, 0, 0, None, None, None)),
-                              static_argnums=5)
+_batched_camera_terms = jax.jit(
+    jax.vmap(_camera_terms, in_axes=(0, 0, 0, 0, None, None, None, None)), static_argnums=7)
 
 
-def _solve_gains(setup, flat, vflat, pick, data, tile, devices, n_sample, iterations):
-    """The camera's per-channel gains, common to the stack, on a sample of pixels: each
-    round fits the pixels, then takes the Gauss–Newton step of the joint problem in the
-    gains with every pixel's parameters eliminated. (Alternating closed-form gains and
-    pixel fits crawls here: a first-order grey's brightness trades gain against
-    retardation.)"""
-    gains = np.ones(3)
+def _solve_camera(setup, flat, vflat, r2, pick, data, tile, devices, n_sample, iterations,
+                  background=True, vignetting=True) -> MapCamera:
+    """The camera common to the stack, on a sample of pixels: each round fits the pixels
+    (on the targets corrected by the camera so far), then takes the Gauss–Newton step of
+    the joint problem in the camera with every pixel's parameters eliminated.
+    (Alternating closed-form gains and pixel fits crawls here: a first-order grey's
+    brightness trades gain against retardation.) ``background`` and ``vignetting``:
+    whether those are fitted (else 0)."""
+    cam = MapCamera(np.ones(3), np.zeros(3), 0.0)
+    free = np.r_[[True] * 3, [bool(background)] * 3, [bool(vignetting)]]
     rng = np.random.default_rng(0)
     sample = pick if pick.size <= n_sample else rng.choice(pick, n_sample, False)
     setup_s = _Setup(**{**setup.__dict__, "steps": max(setup.steps, 2)})
-    t, w = flat[sample], vflat[sample]
     dtype = jnp.result_type(float)
     for _ in range(int(iterations)):
-        g = jnp.asarray(gains, dtype)
+        t, w = corrected(flat[sample], vflat[sample], r2[sample], cam)
+        g = jnp.asarray(cam.gains, dtype)
         u, _, _, _ = _run_tiled(setup_s, t, w, g, data, tile, devices)
-        s, v = _batched_gain_terms(jnp.asarray(u, dtype), jnp.asarray(t, dtype),
-                                   jnp.asarray(w, dtype), g, data, setup)
-        step = -np.linalg.solve(np.asarray(s).sum(0) + 1e-12 * np.eye(3),
-                                np.asarray(v).sum(0))
-        gains = np.maximum(gains + step, 1e-3 * np.max(gains))
+        s, v = _batched_camera_terms(jnp.asarray(u, dtype), jnp.asarray(t, dtype),
+                                     jnp.asarray(w, dtype), jnp.asarray(r2[sample], dtype),
+                                     g, jnp.asarray(cam.vignetting, dtype), data, setup)
+        s = np.asarray(s, float).sum(0)[np.ix_(free, free)]
+        v = np.asarray(v, float).sum(0)[free]
+        step = np.zeros(7)
+        step[free] = -np.linalg.solve(s + 1e-12 * np.trace(s) * np.eye(len(v)), v)
+        gains = np.maximum(cam.gains + step[:3], 1e-3 * np.max(cam.gains))
+        cam = MapCamera(gains, cam.background + step[3:6],
+                        float(np.clip(cam.vignetting + step[6], *_VIGNETTING_BOUNDS)))
         if np.max(np.abs(step)) < 1e-4 * np.max(gains):
             break
-    return gains
+    return cam

@@ -194,6 +194,11 @@ class OrientationMap:
         thickness_um: the section's thickness the tilts follow from: the one given, or
             the fitted one (``fit_thickness=True``); None when not given.
         thickness_sigma_um: the fitted thickness' standard error (None unless fitted).
+        background: (3,) the camera's per-channel background, common to the stack, in
+            units of full scale (0 with ``background=False``).
+        vignetting: the camera's radial fall-off: it sees ``1 + vignetting · ρ²`` times
+            the light, ρ the distance from the frame's centre over its half-diagonal (0
+            with ``vignetting=False``).
     """
 
     retardation_nm: np.ndarray
@@ -210,6 +215,8 @@ class OrientationMap:
     _problem: dict = field(repr=False)
     thickness_um: float | None = None
     thickness_sigma_um: float | None = None
+    background: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    vignetting: float = 0.0
 
     @property
     def shape(self):

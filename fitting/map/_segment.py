@@ -26,7 +26,10 @@ def _colour_differences(omap, pairs):
     grains."""
     h, w = omap.shape
     prob = omap._problem
-    t = prob["target"].reshape(h, w, -1)
+    # in the camera's units (the corrected targets × the vignetting's fall-off f), where
+    # the noise does not grow towards the corners
+    f = np.sqrt(prob["weight"] / np.maximum(prob["valid"], 1e-30))[..., None]
+    t = (prob["target"] * f).reshape(h, w, -1)
     v = np.repeat(prob["valid"].reshape(h, w, -1), 3, axis=-1)
     d2s, levels = [], []
     for a, b in pairs:
@@ -151,7 +154,7 @@ def _fit_grains(omap, labels, steps):
     core = inside & ~edge
     has_core = np.bincount(flat[core], minlength=g) > 0
     use = inside & (core | ~has_core[np.maximum(flat, 0)])
-    target, valid = prob["target"], prob["valid"]  # (P, N, 3), (P, N)
+    target, valid = prob["target"], prob["weight"]  # (P, N, 3), (P, N)
     wsum = _group_sums(flat[use], valid[use], g)
     mean = _grouped_median(target[use], valid[use], flat[use], g)
     # the noise variance of each grain's median colours, from its pixels' scatter
