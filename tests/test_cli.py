@@ -365,6 +365,7 @@ def test_map_of_a_stack_writes_the_map_poles_grains_and_fabric(tmp_path):
     # the renders have neither stray light nor vignetting (8-bit files: a floor of ~0.002)
     assert max(abs(b) for b in report["background"]) < 0.01, report["background"]
     assert abs(report["vignetting"]) < 0.05, report["vignetting"]
+    assert report["believed_fraction"] > 0.5 and report["noise"] > 0
     refused(cli("map", *names, "--illumination", "0,0", "fast", cwd=tmp_path),
             "--illumination")
 

@@ -311,3 +311,27 @@ def test_sharded_over_devices_equals_one_device_in_float32():
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, timeout=600)
     assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-3000:]
+
+
+def test_pixels_the_model_cannot_explain_are_not_believed(omap, stack, section):
+    """Goodness of fit against the stack's own noise: about 1 inside the grains, far
+    above it on a patch of colours no quartz makes (no extinction at any polariser
+    angle), which also must not pull the camera fitted for the rest."""
+    from skimage.segmentation import find_boundaries
+
+    interior = ~find_boundaries(np.asarray(section.labels), mode="thick")
+    assert 0.008 < omap.noise < 0.014, omap.noise  # 0.01 of the camera, and the renders'
+    assert 0.5 < np.median(omap.chi2_reduced[interior]) < 1.5
+    assert omap.believed[interior].mean() > 0.98
+    assert np.median(omap.chi2_reduced[~interior]) > 2.0  # boundaries' mixed pixels
+    bad = stack.copy()
+    rng = np.random.default_rng(0)
+    bad[:, 5:15, 5:15] = np.array([0.3, 0.5, 0.2]) + 0.01 * rng.standard_normal((8, 10, 10, 3))
+    odd = fitting.fit_orthoscopic_map(bad, polarizer_deg=POLARS, illumination=BEAMS,
+                                      material="quartz", thickness_um=30.0, background=True)
+    assert not odd.believed[5:15, 5:15].any()
+    assert np.median(odd.chi2_reduced[5:15, 5:15]) > 50
+    rest = interior.copy()
+    rest[:20, :20] = False
+    assert odd.believed[rest].mean() > 0.98
+    np.testing.assert_allclose(odd.background, omap.background, atol=0.002)

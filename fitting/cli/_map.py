@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 
 from tsjax.internal import (
@@ -134,7 +135,9 @@ def run_map(args) -> int:
                 thickness_sigma_um=omap.thickness_sigma_um,
                 gains=[float(g) for g in omap.gains],
                 background=[float(b) for b in omap.background],
-                vignetting=float(omap.vignetting), n_grains=len(grains),
+                vignetting=float(omap.vignetting), noise=float(omap.noise),
+                believed_fraction=float(omap.believed[omap.mask].mean()),
+                n_grains=len(grains),
                 fitted_pixels=int(omap.mask.sum()),
                 median_uncertainty_deg=float(np.nanmedian(grains.uncertainty_deg)),
                 dip_resolved_fraction=float(np.mean(grains.dip_resolved)))
@@ -154,6 +157,11 @@ def run_map(args) -> int:
           + ", ".join(f"{g:.3f}" for g in omap.gains) + ", background "
           + ", ".join(f"{b:.4f}" for b in omap.background)
           + f", vignetting {omap.vignetting:+.3f}")
+    believed = float(omap.believed[omap.mask].mean())
+    if believed < 0.9:
+        print(f"warning: the model explains only {believed:.0%} of the pixels within 4 × "
+              f"the stack's noise ({omap.noise:.4f}): another mineral, a biaxial or strained "
+              "grain, or a wrong material or thickness?", file=sys.stderr)
     if fabric is not None:
         print(fabric)
     print(f"wrote {', '.join(written) or 'nothing'} in {time.perf_counter() - t0:.1f} s")

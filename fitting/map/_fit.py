@@ -51,6 +51,10 @@ from ._results import (
 from ._thickness import fit_thickness_scale
 from ._tiles import _run_tiled
 
+_BELIEVED_CHI2 = 4.0  # a pixel's reduced χ² against the stack's noise, past which the
+#                       model does not explain its colours (another mineral, a boundary)
+_NOISE_FLOOR = 2e-3   # linear RGB: half an 8-bit step at mid-grey, and what the model's
+#                       wavelength sampling leaves
 _THICKNESS_ROUNDS = 5  # a common thickness: scans, each with the gains solved again
 
 __all__ = ["fit_orthoscopic_map"]
@@ -287,6 +291,10 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         return a.reshape(h, w)
 
     fitted = full(np.ones(pick.size, bool), False).astype(bool)
+    # goodness of fit against the stack's own noise (neighbouring pixels' differences, in
+    # the camera's units)
+    noise = _stack_noise(target, vflat, weight, (h, w), mask)
+    chi2 = cost / np.maximum(n_obs - 2, 1) / noise**2
     c_axis = tilt = az = None
     if mode == "axis":
         tilt, az = out["tilt_deg"], out["azimuth_deg"]
@@ -308,7 +316,31 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         azimuth_deg=az, tilt_deg=tilt, c_axis=c_axis,
         dip_resolved=full(resolved, False).astype(bool),
         uncertainty_deg=full(sigma), quality=full(np.sqrt(cost / np.maximum(n_obs, 1))),
+        noise=noise, chi2_reduced=full(chi2), believed=full(chi2 < _BELIEVED_CHI2,
+                                                              False).astype(bool),
         mask=fitted, gains=np.asarray(gains), background=np.asarray(cam.background),
         vignetting=float(cam.vignetting), pixel_um=float(pixel_um or 1.0),
         _problem=problem, thickness_um=None if thickness_um is None else float(thickness_um),
         thickness_sigma_um=thickness_sigma)
+
+
+def _stack_noise(target, valid, weight, shape, mask):
+    """The noise of one colour value (linear RGB, the camera's units), from the stack
+    itself: the median squared difference of horizontally and vertically neighbouring
+    pixels, over every image and channel, halved (most pairs lie inside a grain, where
+    the colours differ by the noise alone), scaled to a standard deviation, and at least
+    `_NOISE_FLOOR` (a noiseless render's neighbours are equal)."""
+    h, w = shape
+    f = np.sqrt(weight / np.maximum(valid, 1e-30))[..., None]
+    t = (target * f).reshape(h, w, -1, 3)
+    ok = (valid > 0).reshape(h, w, -1) & mask[..., None]
+    d2 = []
+    for a, b in (((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
+                 ((slice(1, None), slice(None)), (slice(None, -1), slice(None)))):
+        both = ok[a] & ok[b]
+        d2.append(((t[a] - t[b]) ** 2)[both].reshape(-1))
+    d2 = np.concatenate(d2)
+    if d2.size == 0:
+        return float("nan")
+    # the median of a χ²₁ variable is 0.455 of its mean; floored at _NOISE_FLOOR
+    return float(max(np.sqrt(np.median(d2) / 0.455 / 2), _NOISE_FLOOR))

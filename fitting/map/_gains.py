@@ -69,7 +69,8 @@ def _solve_camera(setup, flat, vflat, r2, pick, data, tile, devices, n_sample, i
                   background=True, vignetting=True) -> MapCamera:
     """The camera common to the stack, on a sample of pixels: each round fits the pixels
     (on the targets corrected by the camera so far), then takes the Gauss–Newton step of
-    the joint problem in the camera with every pixel's parameters eliminated.
+    the joint problem in the camera with every pixel's parameters eliminated; pixels
+    whose cost is far above the median are left out from the second round.
     (Alternating closed-form gains and pixel fits crawls here: a first-order grey's
     brightness trades gain against retardation.) ``background`` and ``vignetting``:
     whether those are fitted (else 0)."""
@@ -79,10 +80,17 @@ def _solve_camera(setup, flat, vflat, r2, pick, data, tile, devices, n_sample, i
     sample = pick if pick.size <= n_sample else rng.choice(pick, n_sample, False)
     setup_s = _Setup(**{**setup.__dict__, "steps": max(setup.steps, 2)})
     dtype = jnp.result_type(float)
-    for _ in range(int(iterations)):
+    for round_ in range(int(iterations)):
         t, w = corrected(flat[sample], vflat[sample], r2[sample], cam)
         g = jnp.asarray(cam.gains, dtype)
-        u, _, _, _ = _run_tiled(setup_s, t, w, g, data, tile, devices)
+        u, cost, _, _ = _run_tiled(setup_s, t, w, g, data, tile, devices)
+        if round_ == 1:
+            # pixels that the crystal's model does not explain (another mineral, a
+            # boundary's mixed colours, dirt) would pull the camera: from the second round
+            # on, the sample keeps those within 9 × the median cost
+            keep = np.asarray(cost) <= 9.0 * np.median(cost)
+            if keep.sum() >= 16 and not keep.all():
+                sample, u, t, w = sample[keep], u[keep], t[keep], w[keep]
         s, v = _batched_camera_terms(jnp.asarray(u, dtype), jnp.asarray(t, dtype),
                                      jnp.asarray(w, dtype), jnp.asarray(r2[sample], dtype),
                                      g, jnp.asarray(cam.vignetting, dtype), data, setup)

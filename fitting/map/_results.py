@@ -199,6 +199,13 @@ class OrientationMap:
         vignetting: the camera's radial fall-off: it sees ``1 + vignetting · ρ²`` times
             the light, ρ the distance from the frame's centre over its half-diagonal (0
             with ``vignetting=False``).
+        noise: the noise of one colour value (linear RGB), estimated from the stack
+            itself (neighbouring pixels' differences; at least 0.002).
+        chi2_reduced: (H, W) each pixel's residual over its degrees of freedom, in units
+            of ``noise²``: about 1 where the model explains the colours.
+        believed: (H, W) bool, ``chi2_reduced`` below 4: False where the model does not
+            explain the colours (another mineral, a biaxial or strained grain, a
+            boundary's mixed pixels, a wrong material or thickness).
     """
 
     retardation_nm: np.ndarray
@@ -217,6 +224,9 @@ class OrientationMap:
     thickness_sigma_um: float | None = None
     background: np.ndarray = field(default_factory=lambda: np.zeros(3))
     vignetting: float = 0.0
+    noise: float = float("nan")
+    chi2_reduced: np.ndarray | None = None
+    believed: np.ndarray | None = None
 
     @property
     def shape(self):
