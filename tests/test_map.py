@@ -335,3 +335,10 @@ def test_pixels_the_model_cannot_explain_are_not_believed(omap, stack, section):
     rest[:20, :20] = False
     assert odd.believed[rest].mean() > 0.98
     np.testing.assert_allclose(odd.background, omap.background, atol=0.002)
+    # a grain is judged by its pixels: the patch's grain is not believed, the others are
+    grains = odd.segment()
+    patch = np.bincount(grains.labels[7:13, 7:13].reshape(-1)).argmax()
+    assert not grains.believed[patch]
+    others = np.setdiff1d(np.unique(grains.labels[rest]), [patch])
+    big = others[grains.size_px[others] >= 100]
+    assert grains.believed[big].all(), grains.chi2_reduced[big]

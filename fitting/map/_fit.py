@@ -41,6 +41,7 @@ from ._gains import _solve_camera, corrected
 from ._input import _as_stack, _register
 from ._physics import _GENERIC_N, _NOMINAL_UM, _REFERENCE_NM, _curve, _Setup
 from ._results import (
+    BELIEVED_CHI2,
     OrientationMap,
     _axis_sigma_deg,
     _derived,
@@ -51,8 +52,6 @@ from ._results import (
 from ._thickness import fit_thickness_scale
 from ._tiles import _run_tiled
 
-_BELIEVED_CHI2 = 4.0  # a pixel's reduced χ² against the stack's noise, past which the
-#                       model does not explain its colours (another mineral, a boundary)
 _NOISE_FLOOR = 2e-3   # linear RGB: half an 8-bit step at mid-grey, and what the model's
 #                       wavelength sampling leaves
 _THICKNESS_ROUNDS = 5  # a common thickness: scans, each with the gains solved again
@@ -316,7 +315,7 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         azimuth_deg=az, tilt_deg=tilt, c_axis=c_axis,
         dip_resolved=full(resolved, False).astype(bool),
         uncertainty_deg=full(sigma), quality=full(np.sqrt(cost / np.maximum(n_obs, 1))),
-        noise=noise, chi2_reduced=full(chi2), believed=full(chi2 < _BELIEVED_CHI2,
+        noise=noise, chi2_reduced=full(chi2), believed=full(chi2 < BELIEVED_CHI2,
                                                               False).astype(bool),
         mask=fitted, gains=np.asarray(gains), background=np.asarray(cam.background),
         vignetting=float(cam.vignetting), pixel_um=float(pixel_um or 1.0),

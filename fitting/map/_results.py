@@ -12,6 +12,10 @@ import numpy as np
 
 from ._physics import _REFERENCE_NM
 
+# a pixel's reduced χ² against the stack's noise, past which the model does not explain its
+# colours (another mineral, a biaxial or strained grain, a boundary's mixed pixels)
+BELIEVED_CHI2 = 4.0
+
 __all__ = ["OrientationMap", "Grains"]
 
 def _lower_c_axis(tilt_deg, az_deg):
@@ -93,6 +97,8 @@ class Grains:
         dip_resolved: (G,) whether the stack told which way the axis dips.
         size_px: (G,) pixels; centroid_um: (G, 2) x, y of each grain's centre in µm.
         quality: (G,) RMS residual of the grain's mean colours (linear RGB).
+        chi2_reduced: (G,) the median of the grain's pixels' reduced χ² against the
+            stack's noise (`OrientationMap.chi2_reduced`); believed: (G,) bool, below 4.
     """
 
     labels: np.ndarray
@@ -108,6 +114,8 @@ class Grains:
     size_px: np.ndarray
     centroid_um: np.ndarray
     quality: np.ndarray
+    chi2_reduced: np.ndarray | None = None
+    believed: np.ndarray | None = None
 
     def __len__(self):
         return len(self.size_px)
@@ -138,8 +146,8 @@ class Grains:
     def to_csv(self, path):
         """A CSV table, one row per grain: grain, x_um, y_um, trend_deg, plunge_deg,
         uncertainty_deg, tilt_deg, azimuth_deg, retardation_nm, slow_axis_deg,
-        dip_resolved, size_px, quality — trend and plunge as stereonet programs read
-        them."""
+        dip_resolved, size_px, quality, chi2_reduced — trend and plunge as stereonet
+        programs read them."""
         cols = dict(grain=np.arange(len(self)), x_um=self.centroid_um[:, 0],
                     y_um=self.centroid_um[:, 1])
         if self.c_axis is not None:
@@ -150,6 +158,8 @@ class Grains:
         cols.update(retardation_nm=self.retardation_nm, slow_axis_deg=self.slow_axis_deg,
                     dip_resolved=self.dip_resolved.astype(int), size_px=self.size_px,
                     quality=self.quality)
+        if self.chi2_reduced is not None:
+            cols.update(chi2_reduced=self.chi2_reduced)
         _write_csv(path, cols)
         return path
 

@@ -9,6 +9,7 @@ import numpy as np
 from ._physics import _Setup
 from ._results import (
     _DIP_RATIO,
+    BELIEVED_CHI2,
     Grains,
     _axis_sigma_deg,
     _derived,
@@ -183,6 +184,15 @@ def _fit_grains(omap, labels, steps):
     # holds the model's mismatch as well)
     resolved = np.zeros(g, bool) if setup.n_dip < 2 else \
         cost * (ratio - 1.0) > _DIP_RATIO * np.maximum(var_mean, 1e-30)
+    # does the model explain the grain? its pixels' median reduced χ² against the stack's
+    # noise (the grain's mean colours are too precise to judge the model by: a 0.5 %
+    # mismatch is many of their standard errors)
+    if omap.chi2_reduced is not None:
+        px = omap.chi2_reduced.reshape(-1)
+        chi2 = np.array([np.nanmedian(px[flat == k]) if np.any(flat == k) else np.nan
+                         for k in range(g)])
+    else:
+        chi2 = np.full(g, np.nan)
     c_axis = tilt = az = trend = plunge = None
     if setup.mode == "axis":
         tilt, az = out["tilt_deg"], out["azimuth_deg"]
@@ -195,7 +205,8 @@ def _fit_grains(omap, labels, steps):
                   trend_deg=trend, plunge_deg=plunge, retardation_nm=gamma,
                   slow_axis_deg=out["slow_axis_deg"], uncertainty_deg=sigma,
                   dip_resolved=resolved, size_px=counts, centroid_um=centroid,
-                  quality=np.sqrt(cost / n_obs))
+                  quality=np.sqrt(cost / n_obs), chi2_reduced=chi2,
+                  believed=chi2 < BELIEVED_CHI2)
 
 
 def _group_sums(group, values, g):
