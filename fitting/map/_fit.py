@@ -37,7 +37,7 @@ import tsjax
 
 from ..core._common import as_fit_accessory, as_material, per_image, rgb_weights, tabulated
 from ..core._degrade import frame_rho2
-from ._gains import _solve_camera, corrected
+from ._gains import _solve_camera, camera_units, corrected
 from ._input import _as_stack, _register
 from ._physics import _GENERIC_N, _NOMINAL_UM, _REFERENCE_NM, _curve, _Setup
 from ._results import (
@@ -330,8 +330,7 @@ def _stack_noise(target, valid, weight, shape, mask):
     the colours differ by the noise alone), scaled to a standard deviation, and at least
     `_NOISE_FLOOR` (a noiseless render's neighbours are equal)."""
     h, w = shape
-    f = np.sqrt(weight / np.maximum(valid, 1e-30))[..., None]
-    t = (target * f).reshape(h, w, -1, 3)
+    t = camera_units(target, valid, weight).reshape(h, w, -1, 3)
     ok = (valid > 0).reshape(h, w, -1) & mask[..., None]
     d2 = []
     for a, b in (((slice(None), slice(1, None)), (slice(None), slice(None, -1))),

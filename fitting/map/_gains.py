@@ -40,6 +40,13 @@ def corrected(flat, vflat, r2, camera: MapCamera):
             vflat * (f * f)[:, None])
 
 
+def camera_units(target, valid, weight):
+    """The corrected targets (P, N, 3) back in the camera's units (× the fall-off f, the
+    background left out), where the noise does not grow towards the corners; ``valid``
+    the images that see each pixel (P, N), ``weight`` their corrected weights (w f²)."""
+    return target * np.sqrt(weight / np.maximum(valid, 1e-30))[..., None]
+
+
 def _camera_terms(u, target, weight, r2, gains, vignetting, data, setup):
     """One pixel's share of the Gauss–Newton step on the camera (gains, background,
     vignetting: 7 values), its own parameters eliminated (Schur complement): ``(S (7, 7),

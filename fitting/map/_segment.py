@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._gains import camera_units
 from ._physics import _Setup
 from ._results import (
     _DIP_RATIO,
@@ -27,10 +28,7 @@ def _colour_differences(omap, pairs):
     grains."""
     h, w = omap.shape
     prob = omap._problem
-    # in the camera's units (the corrected targets × the vignetting's fall-off f), where
-    # the noise does not grow towards the corners
-    f = np.sqrt(prob["weight"] / np.maximum(prob["valid"], 1e-30))[..., None]
-    t = (prob["target"] * f).reshape(h, w, -1)
+    t = camera_units(prob["target"], prob["valid"], prob["weight"]).reshape(h, w, -1)
     v = np.repeat(prob["valid"].reshape(h, w, -1), 3, axis=-1)
     d2s, levels = [], []
     for a, b in pairs:
