@@ -2,6 +2,7 @@
 uniaxial closed form, numpy's eigenvectors of the section's impermeability, and the
 dark stage angles of the microscope's own crossed-polar transmittance."""
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -78,3 +79,28 @@ def test_an_isotropic_section_and_bad_input():
     assert float(ext.retardation_nm) == 0.0 and np.isfinite(float(ext.slow_deg))
     with pytest.raises(ValueError, match="plate must be a tsjax.Plate"):
         tsjax.extinction(tsjax.mineral("quartz"))
+    plate = tsjax.Plate(tsjax.mineral("quartz"), 30.0, 30.0, 10.0)
+    for bad in (-550.0, np.nan):
+        with pytest.raises(ValueError, match="wavelength_nm"):
+            tsjax.extinction(plate, bad)
+
+
+def test_gradients_match_central_differences():
+    """The slow direction and the retardation of a biaxial plate in its Euler angles and
+    thickness (reverse mode, x64), against central differences."""
+    n = (1.58, 1.60, 1.63)
+
+    def f(x):
+        r = euler_rotation(x[0], x[1], x[2])
+        ext = tsjax.extinction(tsjax.Plate(tsjax.BiaxialMaterial(*n), x[3], orientation=r))
+        return jnp.stack([ext.slow_deg, ext.retardation_nm])
+
+    x0 = jnp.asarray([0.3, 0.8, -0.5, 25.0])
+    jac = np.asarray(jax.jacrev(f)(x0))
+    h = 1e-6
+    for i in range(4):
+        e = np.zeros(4)
+        e[i] = h
+        fd = (np.asarray(f(x0 + e)) - np.asarray(f(x0 - e))) / (2 * h)
+        np.testing.assert_allclose(jac[:, i], fd, rtol=1e-5, atol=1e-6)
+    assert np.all(np.isfinite(jac))

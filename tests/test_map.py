@@ -235,13 +235,19 @@ def test_exports_and_fabric(omap, tmp_path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == len(grains)
-    for key in ("x_um", "y_um", "trend_deg", "plunge_deg", "uncertainty_deg", "grain"):
+    for key in ("x_um", "y_um", "trend_deg", "plunge_deg", "uncertainty_deg", "grain",
+                "chi2_reduced"):
         assert key in rows[0]
     trend, plunge = fitting.trend_plunge(grains.c_axis)
     np.testing.assert_allclose([float(r["plunge_deg"]) for r in rows], plunge, atol=1e-4)
     pix = omap.to_csv(tmp_path / "pixels.csv", step=4)
     with open(pix) as f:
-        assert len(list(csv.DictReader(f))) == (SIZE // 4) ** 2
+        prows = list(csv.DictReader(f))
+    assert len(prows) == (SIZE // 4) ** 2
+    got = np.sort([float(r["chi2_reduced"]) for r in prows])
+    np.testing.assert_allclose(got, np.sort(omap.chi2_reduced[::4, ::4].ravel()), rtol=1e-3,
+                               atol=1e-4)  # the table's 4-5 significant digits
+    assert sum(int(r["believed"]) for r in prows) == omap.believed[::4, ::4].sum()
     fab = grains.fabric()
     assert np.isclose(fab.eigenvalues.sum(), 1.0) and np.all(np.diff(fab.eigenvalues) <= 0)
     assert omap.plot() is not None and grains.plot_pole_figure() is not None

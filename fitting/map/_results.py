@@ -322,7 +322,8 @@ class OrientationMap:
     def to_csv(self, path, step=1):
         """A CSV table, one row per fitted pixel (every ``step``-th row and column): x_um,
         y_um (pixel centres, y up), trend_deg, plunge_deg, uncertainty_deg, tilt_deg,
-        azimuth_deg, retardation_nm, slow_axis_deg, dip_resolved, quality."""
+        azimuth_deg, retardation_nm, slow_axis_deg, dip_resolved, quality, chi2_reduced,
+        believed."""
         from ..fabric._statistics import trend_plunge
 
         h, w = self.shape
@@ -340,5 +341,8 @@ class OrientationMap:
                    slow_axis_deg=self.slow_axis_deg[r, c],
                    dip_resolved=self.dip_resolved[r, c].astype(int),
                    quality=self.quality[r, c])
+        if self.chi2_reduced is not None:
+            out.update(chi2_reduced=self.chi2_reduced[r, c],
+                       believed=self.believed[r, c].astype(int))
         _write_csv(path, out)
         return path

@@ -17,6 +17,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
+from .._checks import check_finite
 from ..materials._material import BiaxialMaterial
 from ..optics._biaxial import section_indices
 from ._specimen import Plate, _orientation_or_identity
@@ -76,10 +77,12 @@ def extinction(plate: Plate, wavelength_nm=550.0) -> Extinction:
 
     Raises:
         ValueError: ``plate`` not a `tsjax.Plate` (a grain section's grains are plates:
-            ``Plate(material, d, tilt, azimuth)`` of each).
+            ``Plate(material, d, tilt, azimuth)`` of each), or ``wavelength_nm`` not
+            finite and positive (concrete values), naming the argument.
     """
     if not isinstance(plate, Plate):
         raise ValueError(f"plate must be a tsjax.Plate, got {type(plate).__name__}")
+    check_finite("wavelength_nm", wavelength_nm, minimum=1e-9)
     material = plate.material
     lam = jnp.asarray(wavelength_nm, jnp.result_type(float))
     d = plate.thickness_um
