@@ -35,6 +35,7 @@ from ..core._engine import Camera, HostLevenbergMarquardt, result_message, solve
 from ..core._params import Param
 from ..core._result import FitResult
 from . import _detect, _working
+from . import _model as _model_mod
 from ._model import _PRIOR_SCALE, _blur, _derive, _model, _orders
 
 __all__ = ["fit_conoscopic"]
@@ -62,15 +63,16 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                    accessory=None, mask=None, solver=None, colour="gains", gamma=False,
                    background=True, vignetting=True, robust=None, illuminant="D65",
                    wavelength_bins=30, max_steps=50, n_refine=2, aperture="auto",
-                   camera="auto", grid=None, **known) -> FitResult:
+                   camera="auto", grid=None, crystal=None, **known) -> FitResult:
     """Fit a conoscopic interference figure: optic-axis tilt and azimuth, the retardation
     scale, and the geometry of the photograph.
 
     Arguments:
         image: a path (PNG, JPEG, TIFF: `load_image` decodes it), an 8/16-bit array
             (sRGB-encoded, as a file holds it) or a float (H, W, 3) linear-RGB array.
-        material: a mineral name or `tsjax.UniaxialMaterial`; then the thickness is
-            fitted. None: the birefringence–thickness product d·|Δn| and a mean index are
+        material: a mineral name (uniaxial or biaxial: `tsjax.minerals()`,
+            `tsjax.biaxial_minerals()`), a `tsjax.UniaxialMaterial` or a
+            `tsjax.BiaxialMaterial`; then the thickness is fitted. None: the birefringence–thickness product d·|Δn| and a mean index are
             fitted (with a weak prior, 1.6 ± 0.3, on the mean index: the rings determine
             it only weakly: ring radii go as d·|Δn|/n²).
         thickness_um: the section's thickness in µm if known: held fixed with a known
@@ -106,6 +108,11 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             image better, said in ``notes``), ``"simple"`` or ``"rich"``.
         grid: the working grid's cells a side for the last steps (one of
             `fitting.conoscopic._working.GRIDS`); default by the ring density (≥ 3 cells a fringe).
+        crystal: ``"uniaxial"`` or ``"biaxial"``: the model fitted; default (None) the
+            material's kind, uniaxial with ``material=None``. A biaxial fit with the
+            material unknown fits the acute 2V too (``two_v_deg``), with n_α, n_γ = n̄ ∓
+            d·(n_γ − n_α)/(2d) and n_β from 2V; its optic sign (which of X and Z is the
+            acute bisectrix) needs a plate, as a uniaxial one's does.
         **known: values to hold fixed instead of fitting: ``centre_x``, ``centre_y``,
             ``radius_px`` (pixels), ``blur_px``, ``blur_encoded_px``, ``aspect``,
             ``shear``, ``tilt_deg`` with ``azimuth_deg``, ``n_mean``; also ``n_in``,
@@ -131,7 +138,19 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     img = as_target(image)
     h0, w0 = img.shape[:2]
     weight0 = check_mask(mask, (h0, w0))
-    material = as_material(material)
+    material = as_material(material, biaxial=True)
+    if crystal not in (None, "uniaxial", "biaxial"):
+        raise ValueError(f"crystal must be None, 'uniaxial' or 'biaxial', got {crystal!r}")
+    biaxial = isinstance(material, tsjax.BiaxialMaterial) or crystal == "biaxial"
+    if crystal == "uniaxial" and biaxial:
+        raise ValueError("crystal: 'uniaxial' with a BiaxialMaterial; pass crystal=None or "
+                         "'biaxial'")
+    if crystal == "biaxial" and isinstance(material, tsjax.UniaxialMaterial):
+        raise ValueError("crystal: 'biaxial' with a UniaxialMaterial; pass a BiaxialMaterial "
+                         "(or material=None)")
+    if biaxial and ({"tilt_deg", "azimuth_deg"} & set(known)):
+        raise ValueError("tilt_deg/azimuth_deg: a biaxial fit's orientation is a rotation "
+                         "and cannot be held by an optic axis' tilt and azimuth")
     acc = as_fit_accessory(accessory)
     n_in = float(known.pop("n_in", 1.0))
     n_out = float(known.pop("n_out", 1.0))
@@ -241,7 +260,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     base = dict(
         lam=jnp.asarray(lam, float), rgb_weights=jnp.asarray(rgb_w, float),
         material=None if material is None else tabulated(material, lam), accessory=acc,
-        sign=jnp.asarray(1.0),
+        sign=jnp.asarray(-1.0 if biaxial and material is not None
+                         and material.optic_sign == "-" else 1.0),
         na=jnp.asarray(float(na)), n_in=jnp.asarray(n_in), n_out=jnp.asarray(n_out),
         nominal_um=jnp.asarray(nominal),
         frame_centre=jnp.asarray(frame_centre, float),
@@ -287,13 +307,19 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     else:
         # a known thickness with a known material is held: the rings then fix the tilt alone
         spec["thickness_um"] = Param(nominal, thickness_um is None, "log")
-        n_ref = float(material.n_o(589.3))
+        n_ref = float(material.n_beta(589.3) if biaxial else material.n_o(589.3))
         scale = "thickness_um"
         dn = abs(float(material.birefringence(550.0)))
         ret_grid = (_RETARDATION_GRID_NM / (1e3 * max(dn, 1e-4)) if thickness_um is None
                     else np.array([nominal]))
     if gamma:
         spec["gamma"] = Param(1.0, True, "log")
+    if biaxial:
+        del spec["axis_sx"], spec["axis_sy"]
+        for k in _model_mod._ORIENT:
+            spec[k] = Param(0.0, True, "real")
+        if material is None:
+            spec["two_v_deg"] = Param(40.0, True, ("bounded", 0.0, 90.0))
     if "tilt_deg" in known:
         t = math.tan(math.radians(known["tilt_deg"]) / 2)
         a = math.radians(known["azimuth_deg"])
@@ -302,7 +328,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
 
     # global stage: melatope candidates × retardation scale
     sx, sy, sc, basins = [], [], [], []
-    for j, (mu, mv) in enumerate(melatopes):
+    for j, (mu, mv) in enumerate([] if biaxial else melatopes):
         k = min(float(na) * math.hypot(mu, mv), 0.98 * n_ref)
         t = math.asin(k / n_ref)
         a = math.atan2(mv, mu)
@@ -312,6 +338,10 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             sy.append(math.tan(t / 2) * math.sin(a))
             sc.append(g)
     starts = {"axis_sx": np.array(sx), "axis_sy": np.array(sy), scale: np.array(sc)}
+    if biaxial:
+        starts, basins = _biaxial_starts(melatopes, float(na), n_ref, ret_grid, scale,
+                                         None if material is None else float(
+                                             material.acute_two_v_deg(589.3)))
     cam = Camera(colour, bool(background), robust)
     derive = Bound(_derive, dstatic)
     # the coarse grid's cells are larger than an image program's blur: held there, freed
@@ -340,7 +370,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     # with the material unknown both signs are fitted: with a plate the better one is the
     # optic sign; without, the figure barely tells them apart, but the index model (n_o =
     # n ∓ |Δn|/2, and so the tilt from K = n_o sin t) still depends on it
-    signs = [1.0, -1.0] if material is None else [1.0]
+    signs = [1.0, -1.0] if material is None else [float(base["sign"])]
     runs = []
     for sgn in signs:
         data["sign"] = data_rank["sign"] = jnp.asarray(sgn)
@@ -486,7 +516,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         spread = {}
         for k, v_other in runs[1][1].derived[0].items():
             half = 0.5 * (v_other - best.derived[0].get(k, v_other))
-            if k in params and k not in ("azimuth_deg", "polarizer_deg") and half != 0:
+            if (k in params and k not in ("azimuth_deg", "polarizer_deg", "optic_plane_deg")
+                    and not _is_rotation_key(k) and half != 0):
                 params[k] += half
                 sigma[k] = math.hypot(sigma.get(k, 0.0), half)
                 spread[k] = abs(2 * half)
@@ -500,7 +531,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         notes.append(f"optic sign undetermined: the other sign fits almost as well (cost × "
                      f"{other:.3g})")
     elif material is not None:
-        sign = "+" if float(material.birefringence(550.0)) > 0 else "-"
+        sign = (material.optic_sign if biaxial
+                else "+" if float(material.birefringence(550.0)) > 0 else "-")
         notes.append(f"optic sign {sign} from the material, not measured")
     else:
         notes.append(f"optic sign not claimed without an accessory plate (the index model "
@@ -532,6 +564,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     for n, p in spec_final.items():
         if p.free and isinstance(p.kind, tuple) and p.kind[0] == "bounded":
             lo, hi = p.kind[1], p.kind[2]
+            if n == "two_v_deg":  # 0 is the uniaxial limit, 90° where the sign turns:
+                continue           # both are answers, not a runaway
             v = final.values[0][n]
             if min(v - lo, hi - v) < 1e-3 * (hi - lo):
                 believable = False
@@ -542,6 +576,17 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     message = result_message(final.results[0])
     if not believable:
         message = "not believable: " + "; ".join(reasons)
+    orientation = None
+    if biaxial:  # the indicatrix's columns X, Y, Z; the values' keys R00 … R22 leave
+        orientation = np.array([[params.pop(f"R{i}{j}") for j in range(3)] for i in range(3)])
+        for k in [k for k in sigma if _is_rotation_key(k)]:
+            del sigma[k]
+        for a in alternatives:
+            a["params"] = {k: v for k, v in a["params"].items() if not _is_rotation_key(k)}
+        if params["two_v_deg"] < 3.0 and material is None:
+            notes.append(f"2V {params['two_v_deg']:.2g}° is within the uniaxial limit: the "
+                         "figure does not tell a uniaxial crystal from a biaxial one of "
+                         "small 2V")
     g_final = gr_final.image.shape[0]
     geometry = dict(rim=rim, grid=g_final, cell_px=tuple(float(c) for c in gr_final.cell),
                     frame=(h0, w0), search_window=window)
@@ -553,8 +598,55 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         cost=float(final.costs[0]), success=bool(converged and believable), message=message,
         steps=int(final.steps[0]), alternatives=alternatives, sign=sign,
         sign_evidence=sign_evidence, high_order=False, notes=tuple(notes), quality=quality,
-        geometry=geometry,
+        geometry=geometry, orientation=orientation,
     )
+
+
+_PLANE_STARTS = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)  # the optic plane's trace, degrees
+_TWO_V_STARTS = (15.0, 40.0, 65.0, 85.0)  # the acute 2V's starts, material unknown
+_BIAXIAL_RET_STEP = 2  # every other d·|Δn| of the uniaxial grid (8 % apart)
+
+
+def _biaxial_starts(melatopes, na, n_ref, ret_grid, scale, two_v=None):
+    """The global stage's starts for a biaxial figure: each melatope candidate taken as
+    the acute bisectrix and as an optic axis, × the optic plane's trace, × the acute 2V
+    (``two_v`` when the material gives it), × the retardation scale; the basins are
+    (candidate, hypothesis, plane, 2V, ±16 % in d·|Δn|)."""
+    ret = np.asarray(ret_grid)[::_BIAXIAL_RET_STEP] if np.size(ret_grid) > 1 else \
+        np.asarray(ret_grid)
+    vs = (two_v,) if two_v is not None else _TWO_V_STARTS
+    cols = {k: [] for k in (*_model_mod._ORIENT, scale, "two_v_deg")}
+    basins = []
+    label = 0
+    for mu, mv in melatopes:
+        k = min(na * math.hypot(mu, mv), 0.98 * n_ref)
+        t = math.degrees(math.asin(k / n_ref))
+        a = math.degrees(math.atan2(mv, mu))
+        for centred in ("bisectrix", "axis"):
+            for plane in _PLANE_STARTS:
+                for v in vs:
+                    q = _model_mod.figure_frame(t, a, plane)
+                    if centred == "axis":  # an optic axis at the candidate: Q ẑ' = axis
+                        h = math.radians(v) / 2
+                        ry = np.array([[math.cos(h), 0, math.sin(h)], [0, 1.0, 0],
+                                       [-math.sin(h), 0, math.cos(h)]])
+                        q = q @ ry.T
+                    m = _model_mod.mrp_of(q)
+                    for i, g in enumerate(ret):
+                        for c, x in zip(_model_mod._ORIENT, m):
+                            cols[c].append(x)
+                        cols[scale].append(g)
+                        cols["two_v_deg"].append(v)
+                        basins.append(label + i // 2)
+                    label += (len(ret) + 1) // 2
+    starts = {k: np.array(v) for k, v in cols.items()}
+    if two_v is not None:
+        del starts["two_v_deg"]
+    return starts, np.array(basins)
+
+
+def _is_rotation_key(k):
+    return len(k) == 3 and k[0] == "R" and k[1:].isdigit()
 
 
 def _inside(kind, value, free=True):

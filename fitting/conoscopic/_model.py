@@ -43,6 +43,74 @@ def _axis_angles(sx, sy):
     return jnp.rad2deg(tilt), jnp.rad2deg(az)
 
 
+# a biaxial figure's orientation: Q (columns the obtuse bisectrix, the optic normal Y and
+# the acute bisectrix) from modified Rodrigues parameters (3 values, smooth through every
+# rotation short of a full turn); the indicatrix R (columns X, Y, Z) is Q for a positive
+# crystal (Z acute) and Q · _SWAP_XZ for a negative one (X acute)
+_ORIENT = ("orient_1", "orient_2", "orient_3")
+_SWAP_XZ = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+
+
+def _mrp_rotation(s):
+    """The rotation (3, 3) of modified Rodrigues parameters ``s = n tan(φ/4)`` (3,)."""
+    s2 = s @ s
+    q0 = (1 - s2) / (1 + s2)
+    q = 2 * s / (1 + s2)
+    k = jnp.array([[0.0, -q[2], q[1]], [q[2], 0.0, -q[0]], [-q[1], q[0], 0.0]], s.dtype)
+    return (q0 * q0 - q @ q) * jnp.eye(3, dtype=s.dtype) + 2 * jnp.outer(q, q) + 2 * q0 * k
+
+
+def mrp_of(rotation):
+    """Modified Rodrigues parameters (3,) of a concrete rotation (3, 3), |s| ≤ 1: the
+    quaternion as the largest eigenvector of Bar-Itzhack's symmetric 4 × 4 matrix."""
+    r = np.asarray(rotation, float)
+    k = np.array([
+        [r[0, 0] - r[1, 1] - r[2, 2], r[1, 0] + r[0, 1], r[2, 0] + r[0, 2], r[2, 1] - r[1, 2]],
+        [r[1, 0] + r[0, 1], r[1, 1] - r[0, 0] - r[2, 2], r[2, 1] + r[1, 2], r[0, 2] - r[2, 0]],
+        [r[2, 0] + r[0, 2], r[2, 1] + r[1, 2], r[2, 2] - r[0, 0] - r[1, 1], r[1, 0] - r[0, 1]],
+        [r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1], r[0, 0] + r[1, 1] + r[2, 2]],
+    ]) / 3.0
+    w, v = np.linalg.eigh(k)
+    x, y, z, q0 = v[:, -1]
+    if q0 < 0:
+        x, y, z, q0 = -x, -y, -z, -q0
+    return np.array([x, y, z]) / (1 + q0)
+
+
+def figure_frame(tilt_deg, azimuth_deg, plane_deg):
+    """Q (3, 3) whose acute bisectrix (column 3) is tilted ``tilt_deg`` towards
+    ``azimuth_deg`` and whose optic plane (columns 1, 3) meets the section along
+    ``plane_deg`` (degrees from +x; for a tilted bisectrix, the plane's turn about it from
+    the vertical plane through ``azimuth_deg + plane_deg``)."""
+    t, a, p = (math.radians(v) for v in (tilt_deg, azimuth_deg, plane_deg))
+
+    def rz(x):
+        return np.array([[math.cos(x), -math.sin(x), 0], [math.sin(x), math.cos(x), 0],
+                         [0, 0, 1.0]])
+
+    ry = np.array([[math.cos(t), 0, math.sin(t)], [0, 1.0, 0], [-math.sin(t), 0, math.cos(t)]])
+    return rz(a) @ ry @ rz(p)
+
+
+def _biaxial_frame(values, data):
+    """(Q, R): the fitted figure frame and the indicatrix axes (columns X, Y, Z)."""
+    q = _mrp_rotation(jnp.stack([values[k] for k in _ORIENT]))
+    return q, jnp.where(data["sign"] > 0, q, q @ jnp.asarray(_SWAP_XZ, q.dtype))
+
+
+def _biaxial_material(values, data):
+    """With the material unknown: n_α, n_γ = n̄ ∓ δ/2 (δ = d·(n_γ − n_α) / d) and n_β
+    from the acute 2V: the optic axes at V_z (= V positive, 90° − V negative) from Z,
+    1/n_β² = cos² V_z / n_α² + sin² V_z / n_γ²."""
+    dn = values["birefringence_thickness_nm"] / (1e3 * data["nominal_um"])
+    n = values["n_mean"]
+    n_a, n_g = n - dn / 2, n + dn / 2
+    v = jnp.deg2rad(values["two_v_deg"]) / 2
+    vz = jnp.where(data["sign"] > 0, v, jnp.pi / 2 - v)
+    n_b = 1 / jnp.sqrt(jnp.cos(vz) ** 2 / n_a**2 + jnp.sin(vz) ** 2 / n_g**2)
+    return tsjax.BiaxialMaterial(n_alpha=n_a, n_beta=n_b, n_gamma=n_g)
+
+
 def _kernel(var, dtype):
     k = jnp.arange(-_BLUR_TAPS, _BLUR_TAPS + 1, dtype=dtype)
     w = jnp.exp(-0.5 * k * k / (var + 0.1**2))  # σ → 0: the identity, smoothly
@@ -86,6 +154,21 @@ def _pupil(values, data):
 
 
 def _scope(values, data):
+    p = values["polarizer_deg"]
+    acc = data["accessory"]
+    if acc is not None:
+        acc = tsjax.RetarderPlate(acc.retardation_550_nm, acc.slow_axis_deg + p,
+                                  acc.dispersion, acc.name)
+    if _ORIENT[0] in values:  # a biaxial crystal
+        if data["material"] is None:
+            material, thickness = _biaxial_material(values, data), data["nominal_um"]
+        else:
+            material, thickness = data["material"], values["thickness_um"]
+        plate = tsjax.Plate(material, thickness, orientation=_biaxial_frame(values, data)[1])
+        return tsjax.Microscope(
+            plate, mode="conoscopic", na=data["na"], polarizer_deg=p,
+            analyzer_deg=p + 90.0, n_in=data["n_in"], n_out=data["n_out"], accessory=acc,
+            mounting=data["mounting"])
     if data["material"] is None:
         dn = data["sign"] * values["birefringence_thickness_nm"] / (1e3 * data["nominal_um"])
         n = values["n_mean"]
@@ -94,11 +177,6 @@ def _scope(values, data):
     else:
         material, thickness = data["material"], values["thickness_um"]
     tilt, az = _axis_angles(values["axis_sx"], values["axis_sy"])
-    p = values["polarizer_deg"]
-    acc = data["accessory"]
-    if acc is not None:
-        acc = tsjax.RetarderPlate(acc.retardation_550_nm, acc.slow_axis_deg + p,
-                                  acc.dispersion, acc.name)
     return tsjax.Microscope(
         tsjax.Plate(material, thickness, tilt, az), mode="conoscopic", na=data["na"],
         polarizer_deg=p, analyzer_deg=p + 90.0, n_in=data["n_in"], n_out=data["n_out"],
@@ -108,8 +186,8 @@ def _scope(values, data):
 
 # the values that enter the crystal's physics (`_scope`); every other one (the pupil's
 # geometry, blur, camera) reaches it only through each cell's direction (kx, ky), or not
-_SCOPE_VALUES = ("axis_sx", "axis_sy", "polarizer_deg", "thickness_um",
-                 "birefringence_thickness_nm", "n_mean")
+_SCOPE_VALUES = ("axis_sx", "axis_sy", *_ORIENT, "polarizer_deg", "thickness_um",
+                 "birefringence_thickness_nm", "n_mean", "two_v_deg")
 
 
 def _colours(values, data, kx, ky):
@@ -194,19 +272,82 @@ def _model(values, data):
     return Prediction(rgb, modulators, prior)
 
 
+def _geometry_values(values):
+    out = dict(centre_x=values["centre_x"], centre_y=values["centre_y"],
+               radius_px=values["radius"], blur_px=values["blur_px"],
+               aspect=values["aspect"], shear=values["shear"])
+    for k in ("blur_encoded_px", "gamma", "tone"):
+        if k in values:
+            out[k] = values[k]
+    return out
+
+
+def _safe_azimuth(x, y):
+    """atan2(y, x) in degrees, 0 (with zero gradients) where (x, y) vanishes."""
+    small = x * x + y * y < 1e-24
+    return jnp.rad2deg(jnp.arctan2(jnp.where(small, 0.0, y), jnp.where(small, 1.0, x)))
+
+
+def _derive_biaxial(values, data):
+    """A biaxial solution's values: the acute bisectrix's tilt and azimuth (``tilt_deg``,
+    ``azimuth_deg``, upper hemisphere), the optic plane's trace on the section
+    (``optic_plane_deg``, mod 180), the acute 2V, the optic axes' tilts, and the indicatrix
+    R (``R00`` … ``R22``, columns X, Y, Z, with the acute bisectrix pointing up)."""
+    q, _ = _biaxial_frame(values, data)
+    up = jnp.where(q[2, 2] < 0, -1.0, 1.0)
+    q = q * jnp.stack([up, jnp.ones_like(up), up])[None, :]  # (Bxo, Y, Bxa) → both flipped
+    r = jnp.where(data["sign"] > 0, q, q @ jnp.asarray(_SWAP_XZ, q.dtype))
+    bxa = q[:, 2]
+    tilt = jnp.rad2deg(jnp.arccos(jnp.clip(bxa[2], -1.0, 1.0)))
+    az = jnp.mod(_safe_azimuth(bxa[0], bxa[1]), 360.0)
+    y = q[:, 1]
+    plane = jnp.mod(_safe_azimuth(y[1], -y[0]), 180.0)  # the trace ⟂ Y in the section
+    p = jnp.mod(values["polarizer_deg"] + data["p_period"] / 2, data["p_period"]) \
+        - data["p_period"] / 2
+    out = dict(tilt_deg=tilt, azimuth_deg=az, optic_plane_deg=plane, polarizer_deg=p,
+               **_geometry_values(values))
+    lam = jnp.asarray(_REFERENCE_NM)
+    if data["material"] is None:
+        material = _biaxial_material(values, data)
+        d = data["nominal_um"]
+        out["birefringence_thickness_nm"] = values["birefringence_thickness_nm"]
+        out["n_mean"] = values["n_mean"]
+        out["two_v_deg"] = values["two_v_deg"]
+        if data["thickness_known"]:
+            out["birefringence"] = material.birefringence(lam)
+            out["thickness_um"] = jnp.asarray(d)
+    else:
+        material, d = data["material"], values["thickness_um"]
+        out["thickness_um"] = d
+        out["birefringence"] = material.birefringence(lam)
+        out["birefringence_thickness_nm"] = 1e3 * d * material.birefringence(lam)
+        vz = material.two_v_deg(jnp.asarray(589.3))
+        out["two_v_deg"] = jnp.where(vz > 90.0, 180.0 - vz, vz)
+    plate = tsjax.Plate(material, d, orientation=r)
+    out["retardation_nm"] = tsjax.extinction(plate, _REFERENCE_NM).retardation_nm
+    n_a, n_b, n_g = material.indices(jnp.asarray(589.3))
+    vz = jnp.deg2rad(material.two_v_deg(jnp.asarray(589.3))) / 2
+    for i, sgn in enumerate((1.0, -1.0)):  # the optic axes, cos V_z Z ± sin V_z X
+        axis = jnp.cos(vz) * r[:, 2] + sgn * jnp.sin(vz) * r[:, 0]
+        out[f"optic_axis_{i + 1}_tilt_deg"] = jnp.rad2deg(jnp.arccos(jnp.clip(
+            jnp.abs(axis[2]), 0.0, 1.0)))
+    out["n_beta"] = n_b
+    for i in range(3):
+        for j in range(3):
+            out[f"R{i}{j}"] = r[i, j]
+    return out
+
+
 def _derive(values, data):
+    if _ORIENT[0] in values:
+        return _derive_biaxial(values, data)
     tilt, az = _axis_angles(values["axis_sx"], values["axis_sy"])
     flip = tilt > 90.0  # c and −c are one axis: report the upper hemisphere
     tilt = jnp.where(flip, 180.0 - tilt, tilt)
     az = jnp.mod(jnp.where(flip, az + 180.0, az), 360.0)
     p = jnp.mod(values["polarizer_deg"] + data["p_period"] / 2, data["p_period"]) \
         - data["p_period"] / 2
-    out = dict(tilt_deg=tilt, azimuth_deg=az, polarizer_deg=p,
-               centre_x=values["centre_x"], centre_y=values["centre_y"],
-               radius_px=values["radius"], blur_px=values["blur_px"],
-               aspect=values["aspect"], shear=values["shear"])
-    if "blur_encoded_px" in values:
-        out["blur_encoded_px"] = values["blur_encoded_px"]
+    out = dict(tilt_deg=tilt, azimuth_deg=az, polarizer_deg=p, **_geometry_values(values))
     lam = jnp.asarray(_REFERENCE_NM)
     if data["material"] is None:
         g = values["birefringence_thickness_nm"]
@@ -229,16 +370,14 @@ def _derive(values, data):
     t = jnp.deg2rad(tilt)
     n_t = n_o * n_e / jnp.sqrt((n_e * jnp.cos(t)) ** 2 + (n_o * jnp.sin(t)) ** 2)
     out["retardation_nm"] = 1e3 * d * jnp.abs(n_t - n_o)
-    for k in ("gamma", "tone"):
-        if k in values:
-            out[k] = values[k]
     return out
 
 def _orders(p, na, n, xs, ys):
     """The interference order ``m = d·|Δn| sin²ψ / (cos θ λ̄)`` that the solution ``p``
     (derived values) puts at the pixels ``(xs, ys)`` (ψ the wave normal's angle to the
     axis, θ its angle to the normal, inside a crystal of index n; λ̄ = 550 nm; the
-    paraxial-in-Δn estimate), and the pupil radius ρ there."""
+    paraxial-in-Δn estimate; biaxial: sin ψ₁ sin ψ₂ of the angles to the two optic axes),
+    and the pupil radius ρ there."""
     a = 0.5 * math.log(p["aspect"])
     sinv = _expm_sym(-a, -p["shear"])
     dx, dy = xs - p["centre_x"], p["centre_y"] - ys
@@ -247,10 +386,23 @@ def _orders(p, na, n, xs, ys):
     kx, ky = na * u, na * v
     k2 = np.minimum(kx * kx + ky * ky, 0.98 * n * n)
     cos_t = np.sqrt(1 - k2 / (n * n))
-    t, az = math.radians(p["tilt_deg"]), math.radians(p["azimuth_deg"])
-    c = (math.sin(t) * math.cos(az), math.sin(t) * math.sin(az), math.cos(t))
-    cos_psi = (kx * c[0] + ky * c[1]) / n + cos_t * c[2]
-    m = p["birefringence_thickness_nm"] * (1 - cos_psi**2) / cos_t / 550.0
+    if "R00" in p:  # biaxial: the optic axes at V_z from Z in the X–Z plane
+        r = np.array([[p[f"R{i}{j}"] for j in range(3)] for i in range(3)])
+        v = math.radians(p["two_v_deg"]) / 2  # the acute bisectrix is Z or X
+        t, az = math.radians(p["tilt_deg"]), math.radians(p["azimuth_deg"])
+        bxa = np.array((math.sin(t) * math.cos(az), math.sin(t) * math.sin(az), math.cos(t)))
+        z_acute = abs(bxa @ r[:, 2]) >= abs(bxa @ r[:, 0])
+        bxo = r[:, 0] if z_acute else r[:, 2]
+        axes = [math.cos(v) * bxa + s * math.sin(v) * bxo for s in (1.0, -1.0)]
+    else:
+        t, az = math.radians(p["tilt_deg"]), math.radians(p["azimuth_deg"])
+        axes = [np.array((math.sin(t) * math.cos(az), math.sin(t) * math.sin(az),
+                          math.cos(t)))] * 2
+    sin2 = 1.0
+    for c in axes:
+        cos_psi = (kx * c[0] + ky * c[1]) / n + cos_t * c[2]
+        sin2 = sin2 * np.sqrt(np.maximum(1 - cos_psi**2, 0.0))
+    m = p["birefringence_thickness_nm"] * sin2 / cos_t / 550.0
     return m, np.hypot(u, v)
 
 def _expm_sym(a, s):

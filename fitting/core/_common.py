@@ -45,30 +45,45 @@ class _Tabulated(eqx.Module):
         return jnp.interp(wavelength_nm, self.wavelength_nm, self.index)
 
 
-def as_mineral(name, argname="material"):
+def as_mineral(name, argname="material", biaxial=False):
     """`tsjax.mineral` (``name`` a mineral's name, any case), its ValueError naming
-    ``argname``."""
+    ``argname``; with ``biaxial``, a name of `tsjax.biaxial_minerals` gives its
+    `tsjax.BiaxialMaterial`."""
+    if biaxial and isinstance(name, str):
+        try:
+            return tsjax.biaxial_mineral(name)
+        except ValueError:
+            pass
     try:
         return tsjax.mineral(name)
     except ValueError as e:  # its message names its own argument, ``name``
-        raise ValueError(f"{argname}: {str(e).removeprefix('name: ')}") from None
+        extra = " (or a biaxial one: tsjax.biaxial_minerals())" if biaxial else ""
+        raise ValueError(f"{argname}: {str(e).removeprefix('name: ')}{extra}") from None
 
 
-def as_material(material):
-    """None, a mineral name or a `tsjax.UniaxialMaterial` → a UniaxialMaterial or None."""
+def as_material(material, biaxial=False):
+    """None, a mineral name or a `tsjax.UniaxialMaterial` → a UniaxialMaterial or None;
+    with ``biaxial``, a `tsjax.BiaxialMaterial` or a biaxial mineral's name too."""
     if material is None or isinstance(material, tsjax.UniaxialMaterial):
         return material
+    if biaxial and isinstance(material, tsjax.BiaxialMaterial):
+        return material
     if isinstance(material, str):
-        return as_mineral(material)
-    raise ValueError(f"material must be None, a mineral name or a UniaxialMaterial, "
-                     f"got {material!r}")
+        return as_mineral(material, biaxial=biaxial)
+    kinds = "a UniaxialMaterial or a BiaxialMaterial" if biaxial else "a UniaxialMaterial"
+    raise ValueError(f"material must be None, a mineral name or {kinds}, got {material!r}")
 
 
 def tabulated(material, wavelengths_nm, n_o=None, n_e=None):
     """``material`` with its indices tabulated at ``wavelengths_nm`` (plus 550 and 589.3
     nm, where values are reported); or, with ``material=None``, the tables ``n_o``/``n_e``
-    given as functions of the wavelength."""
+    given as functions of the wavelength. A `tsjax.BiaxialMaterial` keeps its kind."""
     lam = np.unique(np.concatenate([np.asarray(wavelengths_nm, float), [550.0, 589.3]]))
+    if isinstance(material, tsjax.BiaxialMaterial):
+        t = [_Tabulated(jnp.asarray(lam, float), jnp.asarray(np.asarray(n), float))
+             for n in material.indices(lam)]
+        return tsjax.BiaxialMaterial(n_alpha=t[0], n_beta=t[1], n_gamma=t[2],
+                                     name=material.name, source=material.source)
     f_o = material.n_o if material is not None else n_o
     f_e = material.n_e if material is not None else n_e
     tab = lambda f: _Tabulated(jnp.asarray(lam, float), jnp.asarray(np.asarray(f(lam)), float))

@@ -506,10 +506,10 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
     elif rank is not None:
         r_model, r_data, r_weight = rank
         r_costs = _compiled(problem._replace(model=r_model), names)[0]
-        start_costs = np.asarray(r_costs(x_rank, r_data, t_rank, jnp.asarray(r_weight, float),
-                                         fixed))
+        start_costs = _in_chunks(r_costs, x_rank, r_data, t_rank, jnp.asarray(r_weight, float),
+                                 fixed)
     else:
-        start_costs = np.asarray(costs_fn(x_rank, data, t_rank, weight, fixed))
+        start_costs = _in_chunks(costs_fn, x_rank, data, t_rank, weight, fixed)
     order = np.argsort(np.where(np.isfinite(start_costs), start_costs, np.inf), kind="stable")
     if basins is not None:
         labels = np.asarray(basins)[order]
@@ -544,6 +544,21 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
                   [o["result"] for o in runs],
                   np.array([int(o["steps"]) for o in runs]), dof, start_costs,
                   [np.asarray(o["fitted"]) for o in runs], [o["damping"] for o in runs])
+
+
+_START_CHUNK = 256  # starts scored at once: memory bounded, one compiled batch shape
+
+
+def _in_chunks(costs_fn, x, *args):
+    """``costs_fn(x, *args)`` over the starts ``x`` (S, p) in batches of `_START_CHUNK`
+    (the last padded with its own last row), so that memory stays bounded whatever the
+    number of starts and every batch runs the same program."""
+    n = x.shape[0]
+    chunk = min(n, _START_CHUNK)
+    pad = -n % chunk
+    xs = jnp.concatenate([x, jnp.repeat(x[-1:], pad, axis=0)]) if pad else x
+    out = [np.asarray(costs_fn(xs[i:i + chunk], *args)) for i in range(0, n + pad, chunk)]
+    return np.concatenate(out)[:n]
 
 
 def result_message(result) -> str:

@@ -61,6 +61,11 @@ class FitResult:
         geometry: the photograph's geometry as the fit saw it (conoscopic: ``rim`` —
             ``"whole"``, ``"clipped"``, ``"none"`` or ``"given"`` —, the working ``grid``,
             its ``cell_px`` (rows, columns) and the ``frame`` (H, W)), where measured.
+        orientation: a biaxial conoscopic fit's indicatrix, a (3, 3) rotation whose
+            columns are X, Y, Z (the α, β, γ vibration directions) in the image frame of
+            the fit's azimuths (x right, y up, z towards the observer), the acute
+            bisectrix pointing up; the indicatrix is symmetric under turns of 180° about
+            its axes, so the columns' signs are conventional. None otherwise.
     """
 
     kind: str
@@ -81,6 +86,7 @@ class FitResult:
     notes: tuple = ()
     quality: object = None
     geometry: dict | None = None
+    orientation: np.ndarray | None = None
 
     def _get(self, name):
         return self.params.get(name)
@@ -116,6 +122,16 @@ class FitResult:
         return self._get("slow_axis_deg")
 
     @property
+    def two_v_deg(self):
+        """The acute 2V in degrees (a biaxial fit: fitted, or the material's), else None."""
+        return self._get("two_v_deg")
+
+    @property
+    def optic_sign(self):
+        """``"+"``/``"-"`` where the fit could tell it (as `sign`), else None."""
+        return self.sign
+
+    @property
     def birefringence(self):
         return self._get("birefringence")
 
@@ -135,6 +151,7 @@ class FitResult:
             notes=list(self.notes),
             quality=None if self.quality is None else self.quality.to_dict(),
             geometry=self.geometry,
+            orientation=None if self.orientation is None else self.orientation.tolist(),
         ))
 
     def __str__(self):
