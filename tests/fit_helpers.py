@@ -55,11 +55,15 @@ def retardation_nm(material, thickness_um, tilt_deg, wavelength_nm=550.0):
 
 
 def conoscopic_target(material, thickness_um, tilt_deg, azimuth_deg, polarizer_deg, *,
-                      accessory=None, seed=0, noise=0.015):
+                      accessory=None, seed=0, noise=0.015, orientation=None):
     """A Monte Carlo figure (not the fits' quadrature) in a black frame, off-centre,
     through a camera (white balance, blur, noise, JPEG): the target and the true
-    aperture in the frame's pixels."""
-    scope = tsjax.Microscope(tsjax.Plate(material, thickness_um, tilt_deg, azimuth_deg),
+    aperture in the frame's pixels. A biaxial material is oriented by ``orientation``
+    (``tilt_deg`` and ``azimuth_deg`` then 0)."""
+    plate = (tsjax.Plate(material, thickness_um, orientation=orientation)
+             if orientation is not None else
+             tsjax.Plate(material, thickness_um, tilt_deg, azimuth_deg))
+    scope = tsjax.Microscope(plate,
                              mode="conoscopic", na=NA, polarizer_deg=polarizer_deg,
                              analyzer_deg=polarizer_deg + 90.0, accessory=accessory)
     img = tsjax.render(scope, shape=(FIGURE_PX, FIGURE_PX), n_rays=FIGURE_PX**2 * 160,

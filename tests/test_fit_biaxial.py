@@ -1,0 +1,132 @@
+"""`fit_conoscopic` on biaxial figures (issue 15 §6): the indicatrix orientation, the
+thickness and, with the material unknown, the acute 2V and (with a plate) the optic sign,
+fitted to Monte Carlo figures (not the fit's quadrature) through a degrading camera, from
+the fit's own starts."""
+
+from __future__ import annotations
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from fit_helpers import angle_error, conoscopic_target
+
+import fitting
+import tsjax
+from fitting.conoscopic import _model
+
+MUSCOVITE = tsjax.BiaxialMaterial(n_alpha=1.560, n_beta=1.594, n_gamma=1.599)  # −, 2V_x 41°
+BIAXIAL_TOL = dict(misorientation_deg=1.0, thickness=0.02, polarizer_deg=0.5, two_v_deg=2.0)
+
+
+def misorientation_deg(r1, r2):
+    """The least angle (degrees) between two indicatrix orientations, modulo the
+    indicatrix's own symmetry (turns of 180° about X, Y or Z)."""
+    best = 180.0
+    for flips in ((1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)):
+        c = (np.trace(np.asarray(r1).T @ (np.asarray(r2) * np.array(flips)[None, :])) - 1) / 2
+        best = min(best, math.degrees(math.acos(min(1.0, max(-1.0, c)))))
+    return best
+
+
+def indicatrix(material, tilt_deg, azimuth_deg, plane_deg):
+    """R (columns X, Y, Z) with the acute bisectrix tilted ``tilt_deg`` towards
+    ``azimuth_deg`` (independently of the fit's own frame: built from the bisectrix)."""
+    t, a = math.radians(tilt_deg), math.radians(azimuth_deg)
+    bxa = np.array([math.sin(t) * math.cos(a), math.sin(t) * math.sin(a), math.cos(t)])
+    p = math.radians(plane_deg)
+    trial = np.array([math.cos(p), math.sin(p), 0.0])
+    bxo = trial - (trial @ bxa) * bxa
+    bxo /= np.linalg.norm(bxo)
+    x, z = (bxo, bxa) if material.optic_sign == "+" else (bxa, bxo)  # the acute one
+    return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+@pytest.mark.parametrize("seed", [0])
+def test_biaxial_figure_gives_the_indicatrix_orientation_and_thickness(seed):
+    # a muscovite acute-bisectrix figure, the bisectrix 8° off the normal, the optic plane
+    # oblique to the polars (hyperbolic isogyres), off-centre in the frame, degraded
+    r_true = indicatrix(MUSCOVITE, 8.0, 35.0, 55.0)
+    target, aperture = conoscopic_target(MUSCOVITE, 40.0, 0.0, 0.0, 10.0, seed=seed,
+                                         orientation=r_true)
+    fit = fitting.fit_conoscopic(target, material=MUSCOVITE)
+    assert fit.success, fit.message
+    assert fit.orientation.shape == (3, 3)
+    np.testing.assert_allclose(fit.orientation.T @ fit.orientation, np.eye(3), atol=1e-6)
+    assert np.linalg.det(fit.orientation) > 0
+    assert misorientation_deg(fit.orientation, r_true) < BIAXIAL_TOL["misorientation_deg"]
+    assert fit.thickness_um == pytest.approx(40.0, rel=BIAXIAL_TOL["thickness"])
+    assert angle_error(fit.polarizer_deg, 10.0, 90.0) < BIAXIAL_TOL["polarizer_deg"]
+    assert fit.tilt_deg == pytest.approx(8.0, abs=1.0)  # the acute bisectrix's
+    assert angle_error(fit.azimuth_deg, 35.0) < 5.0
+    assert fit.two_v_deg == pytest.approx(float(MUSCOVITE.acute_two_v_deg()), abs=1e-4)
+    assert fit.optic_sign == "-"
+    for k in ("centre_x", "centre_y", "radius_px"):
+        assert fit.params[k] == pytest.approx(aperture[k], abs=1.0)
+    # the reported errors are finite and the orientation's keys stay out of the values
+    assert all(math.isfinite(v) for v in fit.uncertainty.values())
+    assert not any(k.startswith("R") and k[1:].isdigit() for k in fit.params)
+
+
+def test_biaxial_fit_arguments_are_checked():
+    img = np.random.default_rng(0).uniform(0.1, 0.9, (40, 40, 3))
+    with pytest.raises(ValueError, match="crystal"):
+        fitting.fit_conoscopic(img, crystal="triclinic")
+    with pytest.raises(ValueError, match="crystal"):
+        fitting.fit_conoscopic(img, material=MUSCOVITE, crystal="uniaxial")
+    with pytest.raises(ValueError, match="crystal"):
+        fitting.fit_conoscopic(img, material="quartz", crystal="biaxial")
+    with pytest.raises(ValueError, match="tilt_deg"):
+        fitting.fit_conoscopic(img, material=MUSCOVITE, tilt_deg=3.0, azimuth_deg=0.0)
+    with pytest.raises(ValueError, match="material"):
+        fitting.fit_conoscopic(img, material="unobtainium")
+
+
+def test_biaxial_mineral_names_are_materials():
+    from fitting.core._common import as_material
+
+    m = as_material("muscovite", biaxial=True)
+    assert isinstance(m, tsjax.BiaxialMaterial)
+    assert isinstance(as_material("quartz", biaxial=True), tsjax.UniaxialMaterial)
+    with pytest.raises(ValueError, match="material"):
+        as_material("muscovite")  # the uniaxial-only fits name the argument
+
+
+def test_figure_frame_rotations_round_trip():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        t, a, p = rng.uniform(0, 90), rng.uniform(0, 360), rng.uniform(0, 180)
+        q = _model.figure_frame(t, a, p)
+        np.testing.assert_allclose(q.T @ q, np.eye(3), atol=1e-12)
+        bxa = q[:, 2]
+        assert math.degrees(math.acos(bxa[2])) == pytest.approx(t, abs=1e-9)
+        s = _model.mrp_of(q)
+        assert np.linalg.norm(s) <= 1 + 1e-12
+        back = np.asarray(_model._mrp_rotation(jnp.asarray(s, jnp.float64)))
+        np.testing.assert_allclose(back, q, atol=1e-6 if back.dtype == np.float32 else 1e-12)
+
+
+def test_derived_orientation_is_the_plates():
+    # the reported R is the rendered plate's indicatrix up to the axes' signs, its
+    # bisectrix up; the optic axes' tilts match the indices' 2V
+    q = _model.figure_frame(20.0, 110.0, 40.0)
+    s = _model.mrp_of(q)
+    values = dict(orient_1=s[0], orient_2=s[1], orient_3=s[2], polarizer_deg=0.0,
+                  thickness_um=30.0, centre_x=0.0, centre_y=0.0, radius=1.0, blur_px=0.0,
+                  aspect=1.0, shear=0.0)
+    data = dict(material=MUSCOVITE, sign=jnp.asarray(-1.0), p_period=90.0,
+                thickness_known=False, nominal_um=30.0)
+    out = jax.tree.map(float, _model._derive(values, data))
+    r = np.array([[out[f"R{i}{j}"] for j in range(3)] for i in range(3)])
+    assert misorientation_deg(r, q @ _model._SWAP_XZ) < 1e-4
+    assert out["tilt_deg"] == pytest.approx(20.0, abs=1e-4)
+    assert out["azimuth_deg"] == pytest.approx(110.0, abs=1e-4)
+    assert r[2, 0] > 0  # X (the acute bisectrix of a negative crystal) points up
+    v = math.radians(float(MUSCOVITE.acute_two_v_deg())) / 2
+    bxa, bxo = r[:, 0], r[:, 2]
+    tilts = sorted(math.degrees(math.acos(abs((math.cos(v) * bxa + k * math.sin(v) * bxo)[2])))
+                   for k in (1, -1))
+    assert sorted([out["optic_axis_1_tilt_deg"], out["optic_axis_2_tilt_deg"]]) == \
+        pytest.approx(tilts, abs=1e-4)
