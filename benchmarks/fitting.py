@@ -1,6 +1,6 @@
 """Accuracy and speed of the fits on synthetic, degraded targets (prints figures).
 
-    python benchmarks/fitting.py [--conoscopic N] [--orthoscopic N] [--identify N]
+    python benchmarks/fitting.py [--conoscopic N] [--biaxial N] [--orthoscopic N] [--identify N]
                                  [--photographs N] [--stacks N] [--seed S] [--check]
 
 Photographs (tests/photographs.py, issue 13): Monte Carlo figures cropped as a camera sees
@@ -100,6 +100,83 @@ def bench_conoscopic(n):
           f"{np.median(a[tilted, 1]):.3f}° p90 {np.percentile(a[tilted, 1], 90):.3f}°; "
           f"thickness error median {100 * np.median(a[:, 5]):.2f} %; converged "
           f"{int(a[:, 3].sum())}/{n}; time per fit {np.median(times):.2f} s (median after "
+          f"compilation; first {a[0, 4]:.1f} s)")
+
+
+def _misorientation_deg(r1, r2):
+    """The least angle between two indicatrix orientations, modulo turns of 180° about
+    the indicatrix axes."""
+    best = 180.0
+    for flips in ((1, 1, 1), (1, -1, -1), (-1, 1, -1), (-1, -1, 1)):
+        c = (np.trace(np.asarray(r1).T @ (np.asarray(r2) * np.array(flips))) - 1) / 2
+        best = min(best, float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))))
+    return best
+
+
+def biaxial_target(rng, seed, names):
+    """A biaxial figure near the acute bisectrix (tilted 0–20°, the optic plane at any
+    azimuth), d·(n_γ − n_α) of 1–8 µm, through the same camera as `conoscopic_target`."""
+    name = str(rng.choice(names))
+    material = tsjax.biaxial_mineral(name)
+    dn = float(material.birefringence(550.0))
+    thickness = float(rng.uniform(1000, 8000) / (1e3 * dn))
+    t, a = np.radians(rng.uniform(0, 20)), np.radians(rng.uniform(0, 360))
+    bxa = np.array([np.sin(t) * np.cos(a), np.sin(t) * np.sin(a), np.cos(t)])
+    p = rng.uniform(0, np.pi)
+    bxo = np.array([np.cos(p), np.sin(p), 0.0])
+    bxo = bxo - (bxo @ bxa) * bxa
+    bxo /= np.linalg.norm(bxo)
+    x, z = (bxo, bxa) if material.optic_sign == "+" else (bxa, bxo)
+    r = np.stack([x, np.cross(z, x), z], axis=1)
+    polarizer = float(rng.uniform(-45, 45))
+    size = 112
+    scope = tsjax.Microscope(tsjax.Plate(material, thickness, orientation=r),
+                             mode="conoscopic", na=0.85, polarizer_deg=polarizer,
+                             analyzer_deg=polarizer + 90.0)
+    img = tsjax.render(scope, shape=(size, size), n_rays=size * size * 40 * 4,
+                       key=jax.random.key(seed))
+    rgb = np.clip(np.asarray(tsjax.xyz_to_linear_srgb(img.xyz), float), 0, 1)
+    frame = np.zeros((136, 160, 3))
+    r0, c0 = int(rng.integers(0, 136 - size + 1)), int(rng.integers(0, 160 - size + 1))
+    frame[r0:r0 + size, c0:c0 + size] = rgb
+    target = fitting.degrade(frame, seed=seed, gains=rng.uniform(0.75, 1.15, 3),
+                             blur_px=float(rng.uniform(0.3, 1.2)), noise=0.02,
+                             jpeg_quality=85)
+    return target, dict(name=name, material=material, thickness_um=thickness,
+                        tilt_deg=float(np.degrees(t)), orientation=r,
+                        polarizer_deg=polarizer,
+                        two_v_deg=float(material.acute_two_v_deg()))
+
+
+def bench_biaxial(n, seed=0):
+    """Biaxial figures of random minerals of the data (2V 10–85°, n_γ − n_α ≥ 0.005),
+    material known: the indicatrix orientation, the bisectrix' tilt, the thickness."""
+    names = [k for k in tsjax.biaxial_minerals()
+             if 10 <= float(tsjax.biaxial_mineral(k).acute_two_v_deg()) <= 85
+             and float(tsjax.biaxial_mineral(k).birefringence(550.0)) >= 0.005]
+    rng = np.random.default_rng(1000 + seed)
+    rows = []
+    for i in range(n):
+        target, truth = biaxial_target(rng, seed + i, names)
+        t0 = time.perf_counter()
+        r = fitting.fit_conoscopic(target, material=truth["material"])
+        dt = time.perf_counter() - t0
+        mis = _misorientation_deg(r.orientation, truth["orientation"])
+        dtilt = abs(r.tilt_deg - truth["tilt_deg"])
+        rows.append((mis, dtilt, dtilt <= 3 * r.uncertainty["tilt_deg"], r.success, dt,
+                     abs(r.thickness_um / truth["thickness_um"] - 1)))
+        print(f"  {i:3d} {truth['name']:14s} 2V {truth['two_v_deg']:4.1f} d "
+              f"{truth['thickness_um']:6.1f} → {r.thickness_um:6.1f}  bisectrix tilt "
+              f"{truth['tilt_deg']:5.2f} → {r.tilt_deg:5.2f} ± {r.uncertainty['tilt_deg']:.2f}"
+              f"  misorientation {mis:6.2f}°  {dt:4.1f} s"
+              f"{'' if r.success else '  NOT BELIEVED: ' + r.message[:60]}", flush=True)
+    a = np.array(rows, float)
+    times = a[1:, 4] if len(a) > 1 else a[:, 4]
+    print(f"biaxial conoscopic ({n} figures, material known): misorientation median "
+          f"{np.median(a[:, 0]):.2f}° p90 {np.percentile(a[:, 0], 90):.2f}°; bisectrix tilt "
+          f"error median {np.median(a[:, 1]):.3f}°, {100 * a[:, 2].mean():.0f} % within 3 σ; "
+          f"thickness error median {100 * np.median(a[:, 5]):.2f} %; believed "
+          f"{int(a[:, 3].sum())}/{n}; time per fit {np.median(times):.1f} s (median after "
           f"compilation; first {a[0, 4]:.1f} s)")
 
 
@@ -353,6 +430,8 @@ def bench_stacks(n, seed=0, check=False):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--conoscopic", type=int, default=20)
+    parser.add_argument("--biaxial", type=int, default=12,
+                        help="biaxial figures (material known)")
     parser.add_argument("--orthoscopic", type=int, default=100)
     parser.add_argument("--identify", type=int, default=40)
     parser.add_argument("--photographs", type=int, default=30)
@@ -378,6 +457,8 @@ def main():
         bench_identify(args.identify)
     if args.conoscopic:
         bench_conoscopic(args.conoscopic)
+    if args.biaxial:
+        bench_biaxial(args.biaxial, args.seed)
 
 
 if __name__ == "__main__":

@@ -58,6 +58,9 @@ _VISIBLE_ORDERS = 8    # fringes past this order wash out in white light: not re
 _RETARDATION_GRID_NM = np.geomspace(40.0, 200000.0, 218)
 _SIGN_EVIDENCE = 1.05  # the cost ratio of the other sign needed to claim the optic sign
 _RANK_BLUR_PX = 1.0    # the blur (working cells) at which the global stage ranks starts
+_PRERANK_GRID = 48     # a biaxial figure's starts are first scored on this grid ...
+_PRERANK_BINS = 8      # ... with this many wavelengths, and the starts of the ...
+_PRERANK_KEEP = 64     # ... best basins ranked on `_RANK_GRID` (× polariser offsets)
 
 def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarizer_deg=None,
                    accessory=None, mask=None, solver=None, colour="gains", gamma=False,
@@ -232,6 +235,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         spectrum_window = (max(cx0 - q, 0), max(cy0 - q, 0), min(cx0 + q, w0),
                            min(cy0 + q, h0))
     period = _working.fringe_period_px(img, weight0, spectrum_window)
+    measured_period = period
     window = None
     if _working.CELLS_PER_FRINGE * max(h0, w0) / period > coarse:
         mx = min(max(rx, 0.0), w0)
@@ -367,6 +371,23 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     ranking_target = _blur(jnp.asarray(gr_rank.image, float), _RANK_BLUR_PX**2 - 0.5**2
                            ).reshape(-1, 3)
 
+    # a biaxial figure's starts (its orientation has a dimension more, its 2V another) are
+    # first scored on a coarser grid still, and only the best basins ranked as above
+    prerank = None
+    if biaxial:
+        # on the colours' chromaticity (blind to the polariser, which the isogyre cross
+        # finds poorly in a biaxial figure); the kept basins then go on × polariser
+        # offsets 22.5° apart, which the Levenberg–Marquardt steps finish
+        gr_pre, data_pre, static_pre = grid_data(_PRERANK_GRID, window)
+        data_pre.update(_wavelength_data(_PRERANK_BINS))
+        pre_target = _blur(jnp.asarray(gr_pre.image, float), (_RANK_BLUR_PX**2 - 0.5**2)
+                           * (_RANK_GRID / _PRERANK_GRID) ** 2).reshape(-1, 3)
+        data_pre["brightness"] = pre_target.sum(axis=-1)
+        offsets = (np.arange(0.0, p_period, 22.5) if polarizer_deg is None else [0.0])
+        prerank = (Bound(_model, static_pre + (("chroma", True),)), data_pre,
+                   gr_pre.weight.reshape(-1), pre_target, _PRERANK_KEEP,
+                   {"polarizer_deg": offsets})
+
     # with the material unknown both signs are fitted: with a plate the better one is the
     # optic sign; without, the figure barely tells them apart, but the index model (n_o =
     # n ∓ |Δn|/2, and so the tilt from K = n_o sin t) still depends on it
@@ -374,6 +395,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     runs = []
     for sgn in signs:
         data["sign"] = data_rank["sign"] = jnp.asarray(sgn)
+        if prerank is not None:
+            prerank[1]["sign"] = jnp.asarray(sgn)
         runs.append((sgn, solve(model, derive, coarse_spec, data, target, wt, starts,
                                 camera=cam,
                                 solver=solver, max_steps=max_steps, n_refine=n_refine,
@@ -381,6 +404,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                                 rank_starts={"blur_px": rank_blur_px},
                                 rank=(Bound(_model, static_rank), data_rank,
                                       gr_rank.weight.reshape(-1)),
+                                prerank=prerank,
                                 image_shape=(coarse, coarse),
                                 prior_variance=_PRIOR_SCALE**2)))
     runs.sort(key=lambda r: r[1].costs[0])
@@ -561,6 +585,25 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
                        f"{params.get('blur_encoded_px', 0.0):.3g} px encoded, against a "
                        f"{params['radius_px']:.3g} px aperture): the model blurred the "
                        "figure away instead of fitting it")
+    if biaxial:
+        # a biaxial figure's search can settle in a wrong orientation and order whose
+        # colours explain the figure's brightness but not its fringes, or that puts most
+        # of the aperture past the orders it fits: neither is believed
+        if quality.r2 < _quality.R2_GOOD:
+            believable = False
+            reasons.append(f"a biaxial fit needs R² ≥ {_quality.R2_GOOD} to be believed "
+                           f"(got {quality.r2:.2f})")
+        finest = _fringe_period_px(params, float(na), params.get("n_mean", n_ref), (h0, w0))
+        if measured_period < _FRINGES_MISSED * finest:
+            believable = False
+            reasons.append(f"the photograph shows fringes {measured_period:.3g} px apart, the "
+                           f"solution none finer than {finest:.3g} px")
+        lit = float(_working.to_grid(img, weight0, gr_final.image.shape[0]).weight.sum())
+        left = 1.0 - float(gr_final.weight.sum()) / max(lit, 1e-12)
+        if left > _BIAXIAL_MASKED_MAX:
+            believable = False
+            reasons.append(f"the solution puts {100 * left:.0f} % of the image past the "
+                           "orders it can fit")
     for n, p in spec_final.items():
         if p.free and isinstance(p.kind, tuple) and p.kind[0] == "bounded":
             lo, hi = p.kind[1], p.kind[2]
@@ -602,6 +645,8 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     )
 
 
+_BIAXIAL_MASKED_MAX = 0.5  # a biaxial solution may leave out this share of the image
+_FRINGES_MISSED = 0.5  # ... and predict fringes no coarser than 1/this × the image's
 _PLANE_STARTS = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)  # the optic plane's trace, degrees
 _TWO_V_STARTS = (15.0, 40.0, 65.0, 85.0)  # the acute 2V's starts, material unknown
 _BIAXIAL_RET_STEP = 2  # every other d·|Δn| of the uniaxial grid (8 % apart)

@@ -269,6 +269,12 @@ def _model(values, data):
         prior.append((jnp.log(values["radius"] / data["radius_guess"])
                       / math.log(_SCALE_PRIOR))[None])
     prior = jnp.concatenate(prior) * _PRIOR_SCALE if prior else None
+    if data.get("chroma", False):
+        # the colours' chromaticity at the target's own brightness: crossed polars scale
+        # every wavelength alike by sin² 2φ (the vibration directions' angle to the
+        # polars), so this depends on the retardation alone, not on the polariser
+        total = rgb.sum(axis=-1, keepdims=True)
+        rgb = rgb * data["brightness"][:, None] / (total + 1e-3)
     return Prediction(rgb, modulators, prior)
 
 

@@ -442,7 +442,7 @@ class Solved(NamedTuple):
 def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: dict,
           camera: Camera | None = None, solver=None, max_steps: int = 80,
           n_refine: int = 3, basins=None, rank_target=None, rank_starts=None,
-          image_shape=None, prior_variance: float = 0.0, rank=None) -> Solved:
+          image_shape=None, prior_variance: float = 0.0, rank=None, prerank=None) -> Solved:
     """Fit ``model`` to ``target`` (M, 3) with per-sample ``weight`` (M,).
 
     ``starts`` holds, for every free parameter, an array (S,) of global-stage start values
@@ -455,7 +455,12 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
     — e.g. a blurred target and a matching blur, which tolerate a start's misplaced fine
     detail that the sharp target would punish. ``rank = (model, data, weight)``
     optionally ranks with another model and data (a coarser grid, fewer wavelengths:
-    ``rank_target`` is then that model's target).
+    ``rank_target`` is then that model's target). ``prerank = (model, data, weight,
+    target, keep, expand)`` optionally scores every start first with a cheaper model (a
+    coarser grid, fewer wavelengths, a cost blind to some parameters) and passes on to the
+    ranking only the starts of its ``keep`` best basins (``basins`` required), each
+    repeated with the offsets ``expand[name]`` (fit units) added to the free ``name``
+    (a parameter that the pre-ranking's cost does not see), as basins of their own.
 
     ``solver``: None for the default — `HostLevenbergMarquardt` where the target is an
     image (``image_shape`` given), optimistix's `LevenbergMarquardt` (rtol 1e-4, atol
@@ -500,6 +505,30 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
             for n, v in rank_starts.items()}})
         x_rank = jnp.stack([ranked[n] for n in names], axis=-1)
     t_rank = target if rank_target is None else jnp.asarray(rank_target, float)
+    kept = np.arange(n_starts)
+    if prerank is not None and basins is not None and n_starts > 1:
+        p_model, p_data, p_weight, p_target, keep, expand = prerank
+        p_costs = _in_chunks(_compiled(problem._replace(model=p_model), names)[0], x_rank,
+                             p_data, jnp.asarray(p_target, float),
+                             jnp.asarray(p_weight, float), fixed)
+        labels = np.asarray(basins)
+        best = {}
+        for lab, c in zip(labels, np.where(np.isfinite(p_costs), p_costs, np.inf)):
+            best[lab] = min(best.get(lab, np.inf), c)
+        top = sorted(best, key=best.get)[:int(keep)]
+        kept = np.flatnonzero(np.isin(labels, top))
+        x0, x_rank, labels = x0[kept], x_rank[kept], labels[kept]
+        for name, offsets in (expand or {}).items():
+            if name not in names:
+                continue
+            j, k = names.index(name), len(offsets)
+            step = jnp.zeros(len(names)).at[j].set(1.0)
+            shift = jnp.asarray(offsets, float)[:, None, None] * step
+            x0 = (x0[None] + shift).reshape(-1, len(names))
+            x_rank = (x_rank[None] + shift).reshape(-1, len(names))
+            labels = (labels[None] * k + np.arange(k)[:, None]).reshape(-1)
+        basins, n_starts = labels, x0.shape[0]
+        kept = np.arange(n_starts)
     if n_starts == 1 or (n_refine >= n_starts and basins is None):
         # nothing to rank: a refinement from a solution, or every start refined anyway
         start_costs = np.zeros(n_starts)
@@ -510,6 +539,10 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
                                  fixed)
     else:
         start_costs = _in_chunks(costs_fn, x_rank, data, t_rank, weight, fixed)
+    if kept.size < n_starts:  # the starts the pre-ranking dropped rank last
+        full = np.full(n_starts, np.inf)
+        full[kept] = start_costs
+        start_costs = full
     order = np.argsort(np.where(np.isfinite(start_costs), start_costs, np.inf), kind="stable")
     if basins is not None:
         labels = np.asarray(basins)[order]
