@@ -20,7 +20,8 @@ jax.config.update("jax_numpy_rank_promotion", "raise")
 # scope, started the notebooks (6 tests, 280 s) last, and one worker ran them alone.
 _LONGEST_FIRST = (
     "tests/test_fit_conoscopic.py", "tests/test_cli.py", "tests/test_map.py",
-    "tests/test_biaxial.py", "tests/test_photographs.py", "tests/test_fit_orthoscopic.py",
+    "tests/test_fit_biaxial.py", "tests/test_biaxial.py", "tests/test_photographs.py",
+    "tests/test_fit_orthoscopic.py",
     "tests/test_notebooks.py::Test_05", "tests/test_notebooks.py::Test_03",
     "tests/test_notebooks.py::Test_04",
 )

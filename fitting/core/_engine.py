@@ -523,7 +523,7 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
                 continue
             j, k = names.index(name), len(offsets)
             step = jnp.zeros(len(names)).at[j].set(1.0)
-            shift = jnp.asarray(offsets, float)[:, None, None] * step
+            shift = jnp.asarray(offsets, float)[:, None, None] * step[None, None, :]
             x0 = (x0[None] + shift).reshape(-1, len(names))
             x_rank = (x_rank[None] + shift).reshape(-1, len(names))
             labels = (labels[None] * k + np.arange(k)[:, None]).reshape(-1)
