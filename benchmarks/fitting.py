@@ -1,7 +1,8 @@
 """Accuracy and speed of the fits on synthetic, degraded targets (prints figures).
 
-    python benchmarks/fitting.py [--conoscopic N] [--biaxial N] [--orthoscopic N] [--identify N]
-                                 [--photographs N] [--stacks N] [--seed S] [--check]
+    python benchmarks/fitting.py [--conoscopic N] [--biaxial N] [--biaxial-2v N]
+                                 [--orthoscopic N] [--identify N] [--photographs N]
+                                 [--stacks N] [--seed S] [--check]
 
 Photographs (tests/photographs.py, issue 13): Monte Carlo figures cropped as a camera sees
 them (the aperture outside the frame with 8–15 orders, or clipped with the melatope near
@@ -113,9 +114,10 @@ def _misorientation_deg(r1, r2):
     return best
 
 
-def biaxial_target(rng, seed, names):
+def biaxial_target(rng, seed, names, accessory=None):
     """A biaxial figure near the acute bisectrix (tilted 0–20°, the optic plane at any
-    azimuth), d·(n_γ − n_α) of 1–8 µm, through the same camera as `conoscopic_target`."""
+    azimuth), d·(n_γ − n_α) of 1–8 µm, through the same camera as `conoscopic_target`;
+    with an ``accessory`` the polars stay E–W / N–S (the plate's standard frame)."""
     name = str(rng.choice(names))
     material = tsjax.biaxial_mineral(name)
     dn = float(material.birefringence(550.0))
@@ -128,11 +130,11 @@ def biaxial_target(rng, seed, names):
     bxo /= np.linalg.norm(bxo)
     x, z = (bxo, bxa) if material.optic_sign == "+" else (bxa, bxo)
     r = np.stack([x, np.cross(z, x), z], axis=1)
-    polarizer = float(rng.uniform(-45, 45))
+    polarizer = float(rng.uniform(-45, 45)) if accessory is None else 0.0
     size = 112
     scope = tsjax.Microscope(tsjax.Plate(material, thickness, orientation=r),
                              mode="conoscopic", na=0.85, polarizer_deg=polarizer,
-                             analyzer_deg=polarizer + 90.0)
+                             analyzer_deg=polarizer + 90.0, accessory=accessory)
     img = tsjax.render(scope, shape=(size, size), n_rays=size * size * 40 * 4,
                        key=jax.random.key(seed))
     rgb = np.clip(np.asarray(tsjax.xyz_to_linear_srgb(img.xyz), float), 0, 1)
@@ -148,36 +150,55 @@ def biaxial_target(rng, seed, names):
                         two_v_deg=float(material.acute_two_v_deg()))
 
 
-def bench_biaxial(n, seed=0):
-    """Biaxial figures of random minerals of the data (2V 10–85°, n_γ − n_α ≥ 0.005),
-    material known: the indicatrix orientation, the bisectrix' tilt, the thickness."""
+def bench_biaxial(n, seed=0, unknown=False):
+    """Biaxial figures of random minerals of the data (2V 10–85°, n_γ − n_α ≥ 0.005):
+    with the material known, the indicatrix orientation, the bisectrix' tilt, the
+    thickness; with it ``unknown`` (the thickness known, a gypsum plate in), the acute 2V
+    and the optic sign besides."""
     names = [k for k in tsjax.biaxial_minerals()
              if 10 <= float(tsjax.biaxial_mineral(k).acute_two_v_deg()) <= 85
              and float(tsjax.biaxial_mineral(k).birefringence(550.0)) >= 0.005]
-    rng = np.random.default_rng(1000 + seed)
+    rng = np.random.default_rng(1000 + seed + (500 if unknown else 0))
     rows = []
     for i in range(n):
-        target, truth = biaxial_target(rng, seed + i, names)
+        target, truth = biaxial_target(rng, seed + i, names,
+                                       accessory="gypsum" if unknown else None)
         t0 = time.perf_counter()
-        r = fitting.fit_conoscopic(target, material=truth["material"])
+        if unknown:
+            r = fitting.fit_conoscopic(target, thickness_um=truth["thickness_um"],
+                                       crystal="biaxial", accessory="gypsum")
+        else:
+            r = fitting.fit_conoscopic(target, material=truth["material"])
         dt = time.perf_counter() - t0
         mis = _misorientation_deg(r.orientation, truth["orientation"])
         dtilt = abs(r.tilt_deg - truth["tilt_deg"])
+        d2v = abs(r.two_v_deg - truth["two_v_deg"])
+        sign_ok = r.optic_sign == truth["material"].optic_sign
         rows.append((mis, dtilt, dtilt <= 3 * r.uncertainty["tilt_deg"], r.success, dt,
-                     abs(r.thickness_um / truth["thickness_um"] - 1)))
-        print(f"  {i:3d} {truth['name']:14s} 2V {truth['two_v_deg']:4.1f} d "
-              f"{truth['thickness_um']:6.1f} → {r.thickness_um:6.1f}  bisectrix tilt "
+                     abs(r.thickness_um / truth["thickness_um"] - 1), d2v, sign_ok))
+        print(f"  {i:3d} {truth['name']:14s} 2V {truth['two_v_deg']:4.1f}"
+              + (f" → {r.two_v_deg:4.1f} sign {truth['material'].optic_sign}"
+                 f"→{r.optic_sign}" if unknown else "")
+              + f" d {truth['thickness_um']:6.1f} → {r.thickness_um:6.1f}  bisectrix tilt "
               f"{truth['tilt_deg']:5.2f} → {r.tilt_deg:5.2f} ± {r.uncertainty['tilt_deg']:.2f}"
               f"  misorientation {mis:6.2f}°  {dt:4.1f} s"
               f"{'' if r.success else '  NOT BELIEVED: ' + r.message[:60]}", flush=True)
     a = np.array(rows, float)
     times = a[1:, 4] if len(a) > 1 else a[:, 4]
-    print(f"biaxial conoscopic ({n} figures, material known): misorientation median "
-          f"{np.median(a[:, 0]):.2f}° p90 {np.percentile(a[:, 0], 90):.2f}°; bisectrix tilt "
-          f"error median {np.median(a[:, 1]):.3f}°, {100 * a[:, 2].mean():.0f} % within 3 σ; "
-          f"thickness error median {100 * np.median(a[:, 5]):.2f} %; believed "
-          f"{int(a[:, 3].sum())}/{n}; time per fit {np.median(times):.1f} s (median after "
-          f"compilation; first {a[0, 4]:.1f} s)")
+    ok = a[:, 3] > 0
+    print(f"biaxial conoscopic ({n} figures, material "
+          f"{'unknown, thickness known, gypsum plate' if unknown else 'known'}): "
+          f"misorientation median {np.median(a[:, 0]):.2f}° p90 "
+          f"{np.percentile(a[:, 0], 90):.2f}°; bisectrix tilt error median "
+          f"{np.median(a[:, 1]):.3f}°, {100 * a[:, 2].mean():.0f} % within 3 σ; "
+          + (f"2V error median {np.median(a[:, 6]):.2f}°, sign right "
+             f"{int(a[:, 7].sum())}/{n}; " if unknown else
+             f"thickness error median {100 * np.median(a[:, 5]):.2f} %; ")
+          + f"believed {int(ok.sum())}/{n}"
+          + (f" (of those: misorientation median {np.median(a[ok, 0]):.2f}°, max "
+             f"{a[ok, 0].max():.2f}°)" if ok.any() else "")
+          + f"; time per fit {np.median(times):.1f} s (median after compilation; first "
+          f"{a[0, 4]:.1f} s)")
 
 
 STAGES = [0.0, 22.5, 45.0, 67.5] * 2
@@ -432,6 +453,8 @@ def main():
     parser.add_argument("--conoscopic", type=int, default=20)
     parser.add_argument("--biaxial", type=int, default=12,
                         help="biaxial figures (material known)")
+    parser.add_argument("--biaxial-2v", type=int, default=0,
+                        help="biaxial figures, material unknown (2V and sign, with a plate)")
     parser.add_argument("--orthoscopic", type=int, default=100)
     parser.add_argument("--identify", type=int, default=40)
     parser.add_argument("--photographs", type=int, default=30)
@@ -459,6 +482,8 @@ def main():
         bench_conoscopic(args.conoscopic)
     if args.biaxial:
         bench_biaxial(args.biaxial, args.seed)
+    if args.biaxial_2v:
+        bench_biaxial(args.biaxial_2v, args.seed, unknown=True)
 
 
 if __name__ == "__main__":

@@ -75,9 +75,10 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             (sRGB-encoded, as a file holds it) or a float (H, W, 3) linear-RGB array.
         material: a mineral name (uniaxial or biaxial: `tsjax.minerals()`,
             `tsjax.biaxial_minerals()`), a `tsjax.UniaxialMaterial` or a
-            `tsjax.BiaxialMaterial`; then the thickness is fitted. None: the birefringence–thickness product d·|Δn| and a mean index are
-            fitted (with a weak prior, 1.6 ± 0.3, on the mean index: the rings determine
-            it only weakly: ring radii go as d·|Δn|/n²).
+            `tsjax.BiaxialMaterial`; then the thickness is fitted. None: the
+            birefringence–thickness product d·|Δn| and a mean index are fitted (with a
+            weak prior, 1.6 ± 0.3, on the mean index: the rings determine it only weakly:
+            ring radii go as d·|Δn|/n²).
         thickness_um: the section's thickness in µm if known: held fixed with a known
             material; with ``material=None`` it turns d·|Δn| into the birefringence.
         na: the conoscope's numerical aperture, the aperture circle's edge.
@@ -131,12 +132,20 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         vertical scale, ``shear``), ``blur_px`` (linear light) and ``blur_encoded_px``
         (encoded) in the input's pixels, ``sign`` with an accessory, ``quality`` (R²,
         χ² against the image's own noise, a verdict) and ``geometry`` (the rim in view,
-        the working grid). ``success`` is False, with the reason in ``message``, where the
-        solver failed or the answer is not believable. Standard errors are the sandwich
-        of `fitting.core._quality` (correlated residuals), never below the delta method's,
-        and, where the rich camera was tried, with half the difference between the two
-        cameras' coarse solutions in quadrature (the camera's model error; not counted
-        above 10 σ, where the simple camera sits in another basin; the notes say which).
+        the working grid). A biaxial fit gives ``orientation`` (R, columns the indicatrix
+        X, Y, Z in the image frame, z towards the observer), ``tilt_deg`` and
+        ``azimuth_deg`` of the acute bisectrix (pointing up), ``optic_plane_deg`` (the
+        optic plane's trace, mod 180), ``two_v_deg`` (acute), ``optic_axis_1_tilt_deg``
+        and ``optic_axis_2_tilt_deg``, ``n_beta`` and ``optic_sign``; it is believed only
+        with R² ≥ 0.9, at most half the image past the orders the wavelength samples
+        resolve, and fringes in the image no finer than half the solution's finest (a
+        thick plate's rings aliased on the working grid). ``success`` is False, with the
+        reason in ``message``, where the solver failed or the answer is not believable.
+        Standard errors are the sandwich of `fitting.core._quality` (correlated
+        residuals), never below the delta method's, and, where the rich camera was tried,
+        with half the difference between the two cameras' coarse solutions in quadrature
+        (the camera's model error; not counted above 10 σ, where the simple camera sits in
+        another basin; the notes say which).
     """
     img = as_target(image)
     h0, w0 = img.shape[:2]
@@ -678,7 +687,7 @@ def _biaxial_starts(melatopes, na, n_ref, ret_grid, scale, two_v=None):
                         q = q @ ry.T
                     m = _model_mod.mrp_of(q)
                     for i, g in enumerate(ret):
-                        for c, x in zip(_model_mod._ORIENT, m):
+                        for c, x in zip(_model_mod._ORIENT, m, strict=True):
                             cols[c].append(x)
                         cols[scale].append(g)
                         cols["two_v_deg"].append(v)

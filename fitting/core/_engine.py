@@ -513,7 +513,7 @@ def solve(model, derive, spec: dict[str, Param], data, target, weight, starts: d
                              jnp.asarray(p_weight, float), fixed)
         labels = np.asarray(basins)
         best = {}
-        for lab, c in zip(labels, np.where(np.isfinite(p_costs), p_costs, np.inf)):
+        for lab, c in zip(labels, np.where(np.isfinite(p_costs), p_costs, np.inf), strict=True):
             best[lab] = min(best.get(lab, np.inf), c)
         top = sorted(best, key=best.get)[:int(keep)]
         kept = np.flatnonzero(np.isin(labels, top))
