@@ -82,6 +82,43 @@ def test_biaxial_fit_arguments_are_checked():
         fitting.fit_conoscopic(img, material=MUSCOVITE, tilt_deg=3.0, azimuth_deg=0.0)
     with pytest.raises(ValueError, match="material"):
         fitting.fit_conoscopic(img, material="unobtainium")
+    with pytest.raises(ValueError, match="crystal: 'auto'"):
+        fitting.fit_conoscopic(img, material="quartz", crystal="auto")
+
+
+def _stand_in(chi2, success, two_v=None):
+    """A conoscopic FitResult with only what `choose_crystal` reads."""
+    from fitting.core._quality import Quality
+    from fitting.core._result import FitResult
+
+    q = Quality(r2=0.95, chi2_reduced=chi2, noise=0.01, rms=0.01, correlation_px=1.0,
+                n_effective=100.0, verdict="good" if success else "poor", reasons=())
+    params = {"tilt_deg": 1.0} if two_v is None else {"tilt_deg": 1.0, "two_v_deg": two_v}
+    return FitResult(kind="conoscopic", params=params, uncertainty={}, fitted=(),
+                     rendered=np.zeros((2, 2, 3)), target=np.zeros((2, 2, 3)),
+                     weight=np.ones((2, 2)), cost=chi2, success=success, message="",
+                     steps=1, notes=("a note",), quality=q,
+                     orientation=None if two_v is None else np.eye(3))
+
+
+@pytest.mark.parametrize("uni, bi, expected", [
+    ((2.0, True), (1.2, True, 40.0), "biaxial"),    # biaxial explains it better
+    ((2.0, True), (1.9, True, 40.0), "uniaxial"),   # two more parameters: no evidence
+    ((2.0, True), (1.0, True, 1.5), "uniaxial"),    # 2V within the uniaxial limit
+    ((9.0, False), (3.0, True, 25.0), "biaxial"),   # the uniaxial fit not believed
+    ((2.0, True), (1.0, False, 40.0), "uniaxial"),  # the biaxial fit not believed
+    ((9.0, False), (12.0, False, 40.0), "uniaxial"),  # neither: the better, not believed
+])
+def test_choose_crystal_weighs_the_two_fits(uni, bi, expected):
+    from fitting.conoscopic._fit import choose_crystal
+
+    fit = choose_crystal(_stand_in(*uni), _stand_in(*bi))
+    assert fit.crystal == expected
+    assert fit.notes[0].startswith(f"crystal {expected}") and fit.notes[1] == "a note"
+    chosen, other = (bi, uni) if expected == "biaxial" else (uni, bi)
+    assert fit.crystal_evidence == pytest.approx(other[0] / chosen[0])
+    assert fit.success == chosen[1]
+    assert fit.to_dict()["crystal"] == expected
 
 
 def test_biaxial_mineral_names_are_materials():

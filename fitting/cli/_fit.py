@@ -178,12 +178,13 @@ def run_fit_conoscopic(args) -> int:
             polarizer_deg=args.polarizer_deg, accessory=_accessory(args.accessory),
             mask=mask, colour=args.colour, gamma=args.gamma, background=args.background,
             vignetting=args.vignetting, robust=args.robust, illuminant=args.illuminant,
-            wavelength_bins=args.wavelength_bins, max_steps=args.max_steps, **known)
+            wavelength_bins=args.wavelength_bins, max_steps=args.max_steps,
+            crystal=args.crystal, **known)
 
     inputs = dict(command=command_line(args), image=os.path.abspath(args.image),
                   mineral=args.mineral, n_o=args.n_o, n_e=args.n_e,
                   thickness_um=args.thickness_um, na=args.na, aperture=args.aperture,
-                  camera=args.camera,
+                  camera=args.camera, crystal=args.crystal,
                   accessory=_accessory(args.accessory), mask=args.mask,
                   polarizer_deg=args.polarizer_deg,
                   fixed={k: v for k, v in known.items() if k != "mounting"} or None)
@@ -463,6 +464,9 @@ def register(sub) -> None:
                    help="the conoscope's numerical aperture (the aperture circle's edge)")
     c.add_argument("--accessory", choices=FIT_ACCESSORIES, default="none",
                    help="the plate in the tube (gypsum: the optic sign is fitted)")
+    c.add_argument("--crystal", choices=("uniaxial", "biaxial", "auto"),
+                   help="the model fitted (default: the mineral's kind, uniaxial without "
+                        "one); auto: both, and the figure decides")
     c.add_argument("--aperture", choices=("auto", "visible", "outside"), default="auto",
                    help="where the aperture's rim is: detected, in view, or outside the "
                         "frame (the axis then at the frame's centre)")

@@ -13,6 +13,7 @@ steps, so the compiled programs depend on the grids, never on the photograph's s
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import jax.numpy as jnp
@@ -113,7 +114,11 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         grid: the working grid's cells a side for the last steps (one of
             `fitting.conoscopic._working.GRIDS`); default by the ring density (≥ 3 cells a fringe).
         crystal: ``"uniaxial"`` or ``"biaxial"``: the model fitted; default (None) the
-            material's kind, uniaxial with ``material=None``. A biaxial fit with the
+            material's kind, uniaxial with ``material=None``. ``"auto"`` (the crystal
+            class unknown): both are fitted and the figure decides (`_fit.choose_crystal`:
+            biaxial where its fit is believed, its 2V past the uniaxial limit of 3° and
+            its χ² below 0.8 × the uniaxial one's, or the uniaxial fit is not believed);
+            the evidence is in ``notes`` and ``crystal_evidence``. A biaxial fit with the
             material unknown fits the acute 2V too (``two_v_deg``), with n_α, n_γ = n̄ ∓
             d·(n_γ − n_α)/(2d) and n_β from 2V; its optic sign (which of X and Z is the
             acute bisectrix) needs a plate, as a uniaxial one's does.
@@ -151,8 +156,21 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     h0, w0 = img.shape[:2]
     weight0 = check_mask(mask, (h0, w0))
     material = as_material(material, biaxial=True)
-    if crystal not in (None, "uniaxial", "biaxial"):
-        raise ValueError(f"crystal must be None, 'uniaxial' or 'biaxial', got {crystal!r}")
+    if crystal not in (None, "uniaxial", "biaxial", "auto"):
+        raise ValueError(f"crystal must be None, 'uniaxial', 'biaxial' or 'auto', got "
+                         f"{crystal!r}")
+    if crystal == "auto" and material is not None:
+        raise ValueError("crystal: 'auto' decides the crystal class of an unknown material; "
+                         "a known material has its own (pass crystal=None)")
+    if crystal == "auto":
+        args = dict(material=None, thickness_um=thickness_um, na=na,
+                    polarizer_deg=polarizer_deg, accessory=accessory, mask=mask,
+                    solver=solver, colour=colour, gamma=gamma, background=background,
+                    vignetting=vignetting, robust=robust, illuminant=illuminant,
+                    wavelength_bins=wavelength_bins, max_steps=max_steps, n_refine=n_refine,
+                    aperture=aperture, camera=camera, grid=grid, **known)
+        uniaxial = fit_conoscopic(img, crystal="uniaxial", **args)
+        return choose_crystal(uniaxial, fit_conoscopic(img, crystal="biaxial", **args))
     biaxial = isinstance(material, tsjax.BiaxialMaterial) or crystal == "biaxial"
     if crystal == "uniaxial" and biaxial:
         raise ValueError("crystal: 'uniaxial' with a BiaxialMaterial; pass crystal=None or "
@@ -635,7 +653,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             del sigma[k]
         for a in alternatives:
             a["params"] = {k: v for k, v in a["params"].items() if not _is_rotation_key(k)}
-        if params["two_v_deg"] < 3.0 and material is None:
+        if params["two_v_deg"] < UNIAXIAL_LIMIT_2V_DEG and material is None:
             notes.append(f"2V {params['two_v_deg']:.2g}° is within the uniaxial limit: the "
                          "figure does not tell a uniaxial crystal from a biaxial one of "
                          "small 2V")
@@ -654,6 +672,43 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
     )
 
 
+def choose_crystal(uniaxial: FitResult, biaxial: FitResult) -> FitResult:
+    """The crystal class a figure shows, from its uniaxial and its biaxial fit.
+
+    Biaxial where the biaxial fit is believed, its acute 2V is past the uniaxial limit
+    (`UNIAXIAL_LIMIT_2V_DEG`: a figure hardly tells a smaller 2V from 0) and either the
+    uniaxial fit is not believed or the biaxial one explains the figure better by a
+    margin (χ² against the image's own noise below `CRYSTAL_EVIDENCE` × the uniaxial
+    one's: two more parameters always lower it a little). Else uniaxial. The result is
+    the chosen fit, with ``crystal_evidence`` (the other fit's χ² over the chosen one's)
+    and a note giving both fits' χ², R² and the 2V.
+    """
+    def chi2(fit):
+        return float(fit.quality.chi2_reduced) if fit.quality is not None else math.inf
+
+    c_uni, c_bi = chi2(uniaxial), chi2(biaxial)
+    two_v = float(biaxial.two_v_deg)
+    is_biaxial = (biaxial.success and two_v >= UNIAXIAL_LIMIT_2V_DEG
+                  and (not uniaxial.success or c_bi < CRYSTAL_EVIDENCE * c_uni))
+    if not uniaxial.success and not biaxial.success:
+        is_biaxial = c_bi < c_uni  # neither believed: the better one, not believed
+    chosen, other = (biaxial, uniaxial) if is_biaxial else (uniaxial, biaxial)
+    ratio = chi2(other) / max(chi2(chosen), 1e-30)
+
+    def said(fit, name):
+        r2 = fit.quality.r2 if fit.quality is not None else math.nan
+        return (f"the {name} fit χ² {chi2(fit):.3g}, R² {r2:.3f}"
+                f"{'' if fit.success else ' (not believed)'}")
+
+    why = (f"crystal {'biaxial' if is_biaxial else 'uniaxial'} (crystal='auto'): "
+           f"{said(uniaxial, 'uniaxial')}; {said(biaxial, 'biaxial')}, 2V {two_v:.3g}°")
+    if not is_biaxial and biaxial.success and two_v < UNIAXIAL_LIMIT_2V_DEG:
+        why += f" (within the uniaxial limit, {UNIAXIAL_LIMIT_2V_DEG:g}°)"
+    return dataclasses.replace(chosen, notes=(why, *chosen.notes), crystal_evidence=ratio)
+
+
+UNIAXIAL_LIMIT_2V_DEG = 3.0  # a fitted 2V below this is the uniaxial limit
+CRYSTAL_EVIDENCE = 0.8  # the χ² ratio by which a biaxial fit must beat a uniaxial one
 _BIAXIAL_MASKED_MAX = 0.5  # a biaxial solution may leave out this share of the image
 _FRINGES_MISSED = 0.5  # ... and predict fringes no coarser than 1/this × the image's
 _PLANE_STARTS = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)  # the optic plane's trace, degrees

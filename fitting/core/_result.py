@@ -66,6 +66,8 @@ class FitResult:
             the fit's azimuths (x right, y up, z towards the observer), the acute
             bisectrix pointing up; the indicatrix is symmetric under turns of 180° about
             its axes, so the columns' signs are conventional. None otherwise.
+        crystal_evidence: with ``fit_conoscopic(..., crystal="auto")``, the χ² of the
+            crystal class not chosen over the chosen one's (`choose_crystal`); else None.
     """
 
     kind: str
@@ -87,6 +89,7 @@ class FitResult:
     quality: object = None
     geometry: dict | None = None
     orientation: np.ndarray | None = None
+    crystal_evidence: float | None = None
 
     def _get(self, name):
         return self.params.get(name)
@@ -127,6 +130,15 @@ class FitResult:
         return self._get("two_v_deg")
 
     @property
+    def crystal(self):
+        """A conoscopic fit's crystal class, ``"uniaxial"`` or ``"biaxial"`` (None for
+        orthoscopy); with ``crystal="auto"``, ``crystal_evidence`` is the other class'
+        χ² over this one's."""
+        if self.kind != "conoscopic":
+            return None
+        return "uniaxial" if self.orientation is None else "biaxial"
+
+    @property
     def optic_sign(self):
         """``"+"``/``"-"`` where the fit could tell it (as `sign`), else None."""
         return self.sign
@@ -152,6 +164,7 @@ class FitResult:
             quality=None if self.quality is None else self.quality.to_dict(),
             geometry=self.geometry,
             orientation=None if self.orientation is None else self.orientation.tolist(),
+            crystal=self.crystal, crystal_evidence=self.crystal_evidence,
         ))
 
     def __str__(self):
