@@ -713,6 +713,12 @@ _BIAXIAL_MASKED_MAX = 0.5  # a biaxial solution may leave out this share of the 
 _FRINGES_MISSED = 0.5  # ... and predict fringes no coarser than 1/this × the image's
 _PLANE_STARTS = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)  # the optic plane's trace, degrees
 _TWO_V_STARTS = (15.0, 40.0, 65.0, 85.0)  # the acute 2V's starts, material unknown
+# the acute bisectrix is also started at the pupil's centre and on a ring about it
+# (a petrographer picks a grain whose bisectrix is near the normal; the melatopes that
+# the uniaxial detectors find are often an isogyre's arm)
+_BISECTRIX_CANDIDATES = ((0.0, 0.0),) + tuple(
+    (0.35 * math.cos(math.radians(a)), 0.35 * math.sin(math.radians(a)))
+    for a in range(0, 360, 60))
 _BIAXIAL_RET_STEP = 2  # every other d·|Δn| of the uniaxial grid (8 % apart)
 
 
@@ -727,11 +733,13 @@ def _biaxial_starts(melatopes, na, n_ref, ret_grid, scale, two_v=None):
     cols = {k: [] for k in (*_model_mod._ORIENT, scale, "two_v_deg")}
     basins = []
     label = 0
-    for mu, mv in melatopes:
+    candidates = [(m, ("bisectrix", "axis")) for m in melatopes] + [
+        (m, ("bisectrix",)) for m in _BISECTRIX_CANDIDATES]
+    for (mu, mv), hypotheses in candidates:
         k = min(na * math.hypot(mu, mv), 0.98 * n_ref)
         t = math.degrees(math.asin(k / n_ref))
         a = math.degrees(math.atan2(mv, mu))
-        for centred in ("bisectrix", "axis"):
+        for centred in hypotheses:
             for plane in _PLANE_STARTS:
                 for v in vs:
                     q = _model_mod.figure_frame(t, a, plane)
