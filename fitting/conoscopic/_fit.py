@@ -713,12 +713,13 @@ _BIAXIAL_MASKED_MAX = 0.5  # a biaxial solution may leave out this share of the 
 _FRINGES_MISSED = 0.5  # ... and predict fringes no coarser than 1/this × the image's
 _PLANE_STARTS = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)  # the optic plane's trace, degrees
 _TWO_V_STARTS = (15.0, 40.0, 65.0, 85.0)  # the acute 2V's starts, material unknown
-# the acute bisectrix is also started at the pupil's centre and on a ring about it
-# (a petrographer picks a grain whose bisectrix is near the normal; the melatopes that
-# the uniaxial detectors find are often an isogyre's arm)
+# the acute bisectrix is also started at the pupil's centre and on two rings about it,
+# 0.35 and 0.65 of the aperture out (~11° and ~20° in the crystal), staggered by 30° (a
+# petrographer picks a grain whose bisectrix is near the normal; the melatopes that the
+# uniaxial detectors find are often an isogyre's arm)
 _BISECTRIX_CANDIDATES = ((0.0, 0.0),) + tuple(
-    (0.35 * math.cos(math.radians(a)), 0.35 * math.sin(math.radians(a)))
-    for a in range(0, 360, 60))
+    (rho * math.cos(math.radians(a)), rho * math.sin(math.radians(a)))
+    for rho, first in ((0.35, 0), (0.65, 30)) for a in range(first, 360, 60))
 _BIAXIAL_RET_STEP = 2  # every other d·|Δn| of the uniaxial grid (8 % apart)
 
 
