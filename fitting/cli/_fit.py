@@ -156,6 +156,10 @@ def run_fit_conoscopic(args) -> int:
     known = _fixed_values(args.fix, CONOSCOPIC_FIXED)
     if ("tilt_deg" in known) != ("azimuth_deg" in known):
         raise CLIError("--fix: tilt_deg and azimuth_deg are fixed together")
+    if args.crystal == "auto" and (args.mineral is not None or args.n_o is not None
+                                   or args.n_e is not None):
+        raise CLIError("--crystal auto decides the class of an unknown crystal; drop "
+                       "--mineral (or --n-o/--n-e), or --crystal")
     writable_path(args.report, "--report")
     writable_path(args.plot, "--plot")
     existing_file(args.image, "IMAGE")
