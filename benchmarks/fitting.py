@@ -150,11 +150,13 @@ def biaxial_target(rng, seed, names, accessory=None):
                         two_v_deg=float(material.acute_two_v_deg()))
 
 
-def bench_biaxial(n, seed=0, unknown=False):
+def bench_biaxial(n, seed=0, unknown=False, n_known=False):
     """Biaxial figures of random minerals of the data (2V 10–85°, n_γ − n_α ≥ 0.005):
     with the material known, the indicatrix orientation, the bisectrix' tilt, the
     thickness; with it ``unknown`` (the thickness known, a gypsum plate in), the acute 2V
-    and the optic sign besides."""
+    and the optic sign besides; ``n_known``: the mean index (n_α + n_γ)/2 given too, as
+    an immersion or the relief would give it (without it the figure fixes 2E, sin E = n_β
+    sin V, and d·δ/n̄², not 2V and n̄ apart)."""
     names = [k for k in tsjax.biaxial_minerals()
              if 10 <= float(tsjax.biaxial_mineral(k).acute_two_v_deg()) <= 85
              and float(tsjax.biaxial_mineral(k).birefringence(550.0)) >= 0.005]
@@ -165,8 +167,11 @@ def bench_biaxial(n, seed=0, unknown=False):
                                        accessory="gypsum" if unknown else None)
         t0 = time.perf_counter()
         if unknown:
+            mat = truth["material"]
+            extra = (dict(n_mean=float(mat.n_alpha(550.0) + mat.n_gamma(550.0)) / 2)
+                     if n_known else {})
             r = fitting.fit_conoscopic(target, thickness_um=truth["thickness_um"],
-                                       crystal="biaxial", accessory="gypsum")
+                                       crystal="biaxial", accessory="gypsum", **extra)
         else:
             r = fitting.fit_conoscopic(target, material=truth["material"])
         dt = time.perf_counter() - t0
@@ -187,7 +192,8 @@ def bench_biaxial(n, seed=0, unknown=False):
     times = a[1:, 4] if len(a) > 1 else a[:, 4]
     ok = a[:, 3] > 0
     print(f"biaxial conoscopic ({n} figures, material "
-          f"{'unknown, thickness known, gypsum plate' if unknown else 'known'}): "
+          f"{'unknown, thickness known, gypsum plate' if unknown else 'known'}"
+          f"{', mean index known' if n_known else ''}): "
           f"misorientation median {np.median(a[:, 0]):.2f}° p90 "
           f"{np.percentile(a[:, 0], 90):.2f}°; bisectrix tilt error median "
           f"{np.median(a[:, 1]):.3f}°, {100 * a[:, 2].mean():.0f} % within 3 σ; "
@@ -455,6 +461,8 @@ def main():
                         help="biaxial figures (material known)")
     parser.add_argument("--biaxial-2v", type=int, default=0,
                         help="biaxial figures, material unknown (2V and sign, with a plate)")
+    parser.add_argument("--n-known", action="store_true",
+                        help="--biaxial-2v with the mean index given (n_mean=)")
     parser.add_argument("--orthoscopic", type=int, default=100)
     parser.add_argument("--identify", type=int, default=40)
     parser.add_argument("--photographs", type=int, default=30)
@@ -483,7 +491,7 @@ def main():
     if args.biaxial:
         bench_biaxial(args.biaxial, args.seed)
     if args.biaxial_2v:
-        bench_biaxial(args.biaxial_2v, args.seed, unknown=True)
+        bench_biaxial(args.biaxial_2v, args.seed, unknown=True, n_known=args.n_known)
 
 
 if __name__ == "__main__":
