@@ -11,6 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._checks import as_float_array
+from ..data.absorption import ABSORPTION
 from ..data.biaxial_minerals import ALIASES, BIAXIAL_MINERALS, SERIES
 from ..data.minerals import MINERALS, ROTATORY_POWER
 from ._dispersion import Drude
@@ -34,14 +35,36 @@ def biaxial_minerals() -> list[str]:
     return sorted(BIAXIAL_MINERALS)
 
 
-def mineral(name: str, handedness: str | None = None) -> UniaxialMaterial:
+def _absorption(key: str, absorbing, names) -> dict:
+    """The keyword arguments of ``key``'s absorption (`tsjax.data.absorption`), or none;
+    ValueError naming ``absorbing`` for a mineral without a model, or a non-boolean."""
+    if absorbing not in (True, False):
+        raise ValueError(f"absorbing must be True or False, got {absorbing!r}")
+    if not absorbing:
+        return {}
+    if key not in ABSORPTION:
+        raise ValueError(f"absorbing: no absorption model for {key} in tsjax.data.absorption "
+                         f"(models: {', '.join(sorted(ABSORPTION))})")
+    laws = ABSORPTION[key].laws
+    if len(laws) != len(names):
+        raise ValueError(f"absorbing: {key}'s absorption model is for a "
+                         f"{'uniaxial' if len(laws) == 2 else 'biaxial'} crystal")
+    return dict(zip(names, laws, strict=True))
+
+
+def mineral(name: str, handedness: str | None = None, absorbing: bool = False
+            ) -> UniaxialMaterial:
     """The uniaxial material called ``name`` (case-insensitive), e.g. ``"quartz"``.
 
     ``handedness``: ``"right"`` (dextrorotatory) or ``"left"`` gives an optically active
     mineral its rotatory power (`tsjax.data.minerals.ROTATORY_POWER`: quartz). None (the
     default) leaves the activity out, as thin sections may: 30 µm of quartz turns the
     light by 0.65°, while a basal plate of 1 mm turns it by 21.7° at 589 nm and shows a
-    coloured centre instead of a dark cross."""
+    coloured centre instead of a dark cross.
+
+    ``absorbing=True`` gives a coloured mineral its absorption (`tsjax.data.absorption`:
+    ``"schorl"``), for its body colour and pleochroism in plane-polarised light
+    (``Microscope(analyzer_deg=None)``); False (the default) leaves it clear."""
     if not isinstance(name, str) or name.strip().lower() not in MINERALS:
         raise ValueError(f"name: unknown mineral {name!r}; known: {', '.join(minerals())}")
     key = name.strip().lower()
@@ -61,16 +84,19 @@ def mineral(name: str, handedness: str | None = None) -> UniaxialMaterial:
     return UniaxialMaterial(
         n_o=entry.n_o, n_e=entry.n_e, name=key, source=entry.source,
         valid_range_nm=entry.valid_range_nm, **activity,
+        **_absorption(key, absorbing, ("kappa_o", "kappa_e")),
     )
 
 
-def biaxial_mineral(name: str) -> BiaxialMaterial:
+def biaxial_mineral(name: str, absorbing: bool = False) -> BiaxialMaterial:
     """The biaxial material called ``name`` (case-insensitive) from
     `tsjax.data.biaxial_minerals`, e.g. ``"muscovite"``, ``"plagioclase"``,
     ``"olivine_fo90"`` (`biaxial_minerals` lists them; ``"sphene"`` and a few other
     aliases are accepted). Its indices are the entry's typical ones, constant with λ;
     for a composition between the entries use `olivine`, `plagioclase` or
-    `orthopyroxene`."""
+    `orthopyroxene`. ``absorbing=True`` gives a coloured mineral its absorption along X, Y
+    and Z (`tsjax.data.absorption`: ``"biotite"``, ``"hornblende"``, ``"glaucophane"``),
+    for its pleochroism in plane-polarised light."""
     key = name.strip().lower() if isinstance(name, str) else None
     key = ALIASES.get(key, key)
     if key not in BIAXIAL_MINERALS:
@@ -78,7 +104,9 @@ def biaxial_mineral(name: str) -> BiaxialMaterial:
                          f"{', '.join(biaxial_minerals())}")
     e = BIAXIAL_MINERALS[key]
     return BiaxialMaterial(e.n_alpha, e.n_beta, e.n_gamma, name=key, source=e.source,
-                           valid_range_nm=e.valid_range_nm)
+                           valid_range_nm=e.valid_range_nm,
+                           **_absorption(key, absorbing,
+                                         ("kappa_alpha", "kappa_beta", "kappa_gamma")))
 
 
 def _composition(arg: str, value):

@@ -14,8 +14,8 @@ import jax.numpy as jnp
 
 from .._checks import as_float_array
 
-__all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy", "Drude"]
-
+__all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy", "Drude",
+           "AbsorptionBands"]
 
 
 
@@ -114,3 +114,46 @@ class Drude(Dispersion):
         lam2 = _um2(wavelength_nm)
         k, c = (_like(v, lam2) for v in (self.k, self.lambda2))
         return _pole_sum(lam2, k, c)
+
+
+class AbsorptionBands(Dispersion):
+    """An absorption index κ(λ) (the imaginary part of the complex index n + iκ) as a sum
+    of Gaussian bands in wavenumber, the form in which the polarised absorption spectra of
+    minerals are resolved into their crystal-field, charge-transfer and intervalence bands:
+
+        κ(λ) = base + Σ_i peak_i · exp(−½ ((ν − centre_i) / width_i)²),  ν = 10⁷ / λ_nm,
+
+    ``centre_cm`` and ``width_cm`` in cm⁻¹ (wavenumbers), ``peak`` the κ at each band's
+    centre (dimensionless), ``base`` a constant background. A band centred in the
+    ultraviolet (ν ≳ 26 000 cm⁻¹) gives the absorption edge whose tail colours so many
+    minerals yellow to brown. Light of intensity I₀ falls to I₀ exp(−4πκd/λ) over a path
+    d; for `UniaxialMaterial(kappa_o=..., kappa_e=...)` and
+    `BiaxialMaterial(kappa_alpha=..., ...)`."""
+
+    centre_cm: jax.Array = eqx.field(converter=as_float_array)
+    width_cm: jax.Array = eqx.field(converter=as_float_array)
+    peak: jax.Array = eqx.field(converter=as_float_array)
+    base: jax.Array = eqx.field(default=0.0, converter=as_float_array)
+
+    def __check_init__(self):
+        shapes = {jnp.shape(v) for v in (self.centre_cm, self.width_cm, self.peak)}
+        if len(shapes) != 1 or jnp.ndim(self.centre_cm) != 1:
+            raise ValueError("centre_cm, width_cm and peak must be 1-D arrays of one length "
+                             f"(one entry per band), got shapes {sorted(shapes)}")
+        if not isinstance(self.width_cm, jax.core.Tracer) and not bool(
+                jnp.all(self.width_cm > 0)):
+            raise ValueError(f"width_cm must be positive, got {self.width_cm}")
+        for name in ("peak", "base"):
+            v = getattr(self, name)
+            if not isinstance(v, jax.core.Tracer) and not bool(jnp.all(v >= 0)):
+                raise ValueError(f"{name} must be >= 0 (κ cannot be negative), got {v}")
+
+    def __call__(self, wavelength_nm):
+        lam = as_float_array(wavelength_nm)
+        nu = 1e7 / lam
+        c, w, h = (_like(v, nu) for v in (self.centre_cm, self.width_cm, self.peak))
+        total = _like(self.base, nu) + 0 * nu
+        for i in range(c.shape[0]):  # written out: a tiny reduction would not fuse
+            z = (nu - c[i]) / w[i]
+            total = total + h[i] * jnp.exp(-0.5 * z * z)
+        return total

@@ -28,6 +28,29 @@ def _check_index(name: str, value) -> None:
         check_finite(name, value.value, minimum=1.0)
 
 
+def _as_kappa(value):
+    return None if value is None else _as_dispersion(value)
+
+
+def _check_kappas(material, names) -> None:
+    """Constant absorption indices must be finite and >= 0; all or none given."""
+    given = [getattr(material, n) is not None for n in names]
+    if any(given) and not all(given):
+        missing = [n for n, g in zip(names, given, strict=True) if not g]
+        raise ValueError(f"{missing[0]}: give every absorption index of an absorbing "
+                         f"crystal ({', '.join(names)}; 0 for a direction that does not "
+                         "absorb), or none")
+    for n in names:
+        v = getattr(material, n)
+        if isinstance(v, Constant):
+            check_finite(n, v.value, minimum=0.0)
+
+
+def _kappas(material, names, wavelength_nm):
+    lam = as_float_array(wavelength_nm)
+    return tuple(getattr(material, n)(lam) for n in names)
+
+
 class UniaxialMaterial(eqx.Module):
     """A uniaxial crystal: `n_o(wavelength_nm)` and `n_e(wavelength_nm)`.
 
@@ -46,6 +69,9 @@ class UniaxialMaterial(eqx.Module):
             default): inactive.
         rotatory_ratio: ρ⊥/ρ∥, the activity across the axis over that along it (the
             gyration tensor's g₁₁/g₃₃); −0.5 (quartz's, about) by default.
+        kappa_o, kappa_e: absorption indices for light vibrating across and along the
+            optic axis (below); None (the default): a non-absorbing crystal. An
+            absorbing crystal cannot also be optically active here.
 
     Birefringence `n_e − n_o` is positive for optically positive crystals (quartz) and
     negative for optically negative ones (calcite).
@@ -55,6 +81,19 @@ class UniaxialMaterial(eqx.Module):
     along the axis the plane of polarisation turns by ρd and off it the two effects
     combine as in an elliptical retarder; the tests check this against a Maxwell solve
     of the bianisotropic slab.
+
+    **Absorption** (``kappa_*``): the imaginary part κ of the complex index n + iκ for
+    light vibrating along each principal direction, as a float or a law of λ
+    (`tsjax.AbsorptionBands`); intensity falls as exp(−4πκd/λ) along a path d. Each wave
+    of the crystal is attenuated by ``Im k_z = E·ε''·E / (2 (E × H)_z)``, ε'' = 2nκ along
+    each principal direction: the power it loses per unit length, to first order in κ,
+    from its own lossless fields (the e wave's κ runs between κ_o and κ_e with its angle
+    to the axis). The faces' Fresnel factors keep their lossless
+    values (a change of order κ/n ≲ 1e-3), and the absorption axes are taken to be the
+    indicatrix axes (exact in uniaxial and orthorhombic crystals). Plane-polarised light
+    (``Microscope(analyzer_deg=None)``) shows the body colours and the pleochroism.
+    Tourmaline absorbs most for light vibrating across its axis (κ_o > κ_e, "O > E"):
+    ``tsjax.mineral("schorl", absorbing=True)``.
     """
 
     n_o: Dispersion | Callable = eqx.field(converter=_as_dispersion)
@@ -65,10 +104,16 @@ class UniaxialMaterial(eqx.Module):
     rotatory_power: Dispersion | Callable | None = eqx.field(
         default=None, converter=lambda v: None if v is None else _as_dispersion(v))
     rotatory_ratio: float = eqx.field(default=-0.5, static=True)
+    kappa_o: Dispersion | Callable | None = eqx.field(default=None, converter=_as_kappa)
+    kappa_e: Dispersion | Callable | None = eqx.field(default=None, converter=_as_kappa)
 
     def __check_init__(self):
         _check_index("n_o", self.n_o)
         _check_index("n_e", self.n_e)
+        _check_kappas(self, ("kappa_o", "kappa_e"))
+        if self.absorbing and self.optically_active:
+            raise ValueError("kappa_o, kappa_e: an absorbing crystal cannot also be "
+                             "optically active (rotatory_power) in tsjax")
         if isinstance(self.rotatory_power, Constant):
             check_finite("rotatory_power", self.rotatory_power.value)
         if not np.isfinite(self.rotatory_ratio):
@@ -78,6 +123,18 @@ class UniaxialMaterial(eqx.Module):
     def optically_active(self) -> bool:
         """Whether the crystal has a rotatory power (static: picks the physics)."""
         return self.rotatory_power is not None
+
+    @property
+    def absorbing(self) -> bool:
+        """Whether the crystal absorbs (static: picks the physics)."""
+        return self.kappa_o is not None
+
+    def kappas(self, wavelength_nm):
+        """``(κ_o, κ_e)`` at ``wavelength_nm`` (nm); zeros for a non-absorbing crystal."""
+        if not self.absorbing:
+            z = jnp.zeros_like(as_float_array(wavelength_nm))
+            return z, z
+        return _kappas(self, ("kappa_o", "kappa_e"), wavelength_nm)
 
     def gyration(self, wavelength_nm):
         """``(g_axis, g_across)``: the dimensionless gyration along and across the optic
@@ -144,6 +201,8 @@ class BiaxialMaterial(eqx.Module):
             over the wavelengths used (where two dispersion curves cross, the
             labels X, Y, Z of the axes would swap).
         name, source, valid_range_nm: as for `UniaxialMaterial`.
+        kappa_alpha, kappa_beta, kappa_gamma: absorption indices for light vibrating
+            along X, Y and Z (below); None (the default): a non-absorbing crystal.
 
     Conventions: 2V_z (`two_v_deg`) is the angle between the two optic axes measured
     across Z (0–180°); the crystal is optically positive (``optic_sign == "+"``) when
@@ -159,10 +218,14 @@ class BiaxialMaterial(eqx.Module):
     name: str = eqx.field(default="custom", static=True)
     source: str = eqx.field(default="user-supplied", static=True)
     valid_range_nm: tuple[float, float] = eqx.field(default=(0.0, float("inf")), static=True)
+    kappa_alpha: Dispersion | Callable | None = eqx.field(default=None, converter=_as_kappa)
+    kappa_beta: Dispersion | Callable | None = eqx.field(default=None, converter=_as_kappa)
+    kappa_gamma: Dispersion | Callable | None = eqx.field(default=None, converter=_as_kappa)
 
     def __check_init__(self):
         for name in ("n_alpha", "n_beta", "n_gamma"):
             _check_index(name, getattr(self, name))
+        _check_kappas(self, ("kappa_alpha", "kappa_beta", "kappa_gamma"))
         a, b, g = (_concrete(getattr(self, n)) for n in ("n_alpha", "n_beta", "n_gamma"))
         if a is not None and b is not None and a > b:
             raise ValueError(f"n_beta must be >= n_alpha (n_alpha ≤ n_beta ≤ n_gamma), got "
@@ -178,6 +241,19 @@ class BiaxialMaterial(eqx.Module):
         """``(n_α, n_β, n_γ)`` at ``wavelength_nm`` (nm)."""
         return (self.n_alpha(wavelength_nm), self.n_beta(wavelength_nm),
                 self.n_gamma(wavelength_nm))
+
+    @property
+    def absorbing(self) -> bool:
+        """Whether the crystal absorbs (static: picks the physics)."""
+        return self.kappa_alpha is not None
+
+    def kappas(self, wavelength_nm):
+        """``(κ_α, κ_β, κ_γ)`` at ``wavelength_nm`` (nm); zeros for a non-absorbing
+        crystal."""
+        if not self.absorbing:
+            z = jnp.zeros_like(as_float_array(wavelength_nm))
+            return z, z, z
+        return _kappas(self, ("kappa_alpha", "kappa_beta", "kappa_gamma"), wavelength_nm)
 
     def birefringence(self, wavelength_nm):
         """The maximum birefringence `n_γ(λ) − n_α(λ)` (≥ 0), λ in nm."""

@@ -16,6 +16,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from ._absorption import Coupled, coupling, loss_tensor
 from ._biaxial import (
     _adjugate_column,
     _principal,
@@ -52,7 +53,7 @@ def _pair(r, kt, kzb_signed, us, d1, d3, eta, eps):
         degenerate = flat if degenerate is None else degenerate | flat
         cols.append(col)
         waves.append(kz)
-    out = []
+    out, fields = [], []
     for m, kz in enumerate(waves):
         e_mode = _apply(r, cols[m])
         # the degenerate pair E = ε⁻¹ D, D = s = (0, 1, 0) and D = k × s = (−kz, 0, kt)
@@ -61,11 +62,12 @@ def _pair(r, kt, kzb_signed, us, d1, d3, eta, eps):
         e_iso = _apply(r, tuple(eta[i] * dp[i] for i in range(3)))
         e = tuple(jnp.where(degenerate, i, c) for i, c in zip(e_iso, e_mode, strict=True))
         out.append(_tangential(e, kt, kz))
-    return out
+        fields.append(e)
+    return out, fields
 
 
 def biaxial_oblique_vectors(n_alpha, n_beta, n_gamma, r, kx, ky, polarizer_rad, n_in, n_out,
-                            pre=(1.0, 1.0), post=(1.0, 1.0), factor=None):
+                            pre=(1.0, 1.0), post=(1.0, 1.0), factor=None, absorption=None):
     """`biaxial_slab_vectors` for the ``"fresnel"`` model, in closed form.
 
     Arguments as `tsjax.optics._oblique.oblique_slab_vectors`, with the principal indices
@@ -74,7 +76,9 @@ def biaxial_oblique_vectors(n_alpha, n_beta, n_gamma, r, kx, ky, polarizer_rad, 
 
     Returns:
         ``(w0, w1, kz0, dkz)``: the fast and slow paths' pupil fields as pairs
-        ``(w_x, w_y)``, the fast wave's kz and ``kz_slow − kz_fast``.
+        ``(w_x, w_y)``, the fast wave's kz and ``kz_slow − kz_fast``; with ``absorption``
+        ``(κ_α, κ_β, κ_γ)``, a fifth entry: the waves as a
+        `tsjax.optics._absorption.Coupled`, whose absorption couples them.
     """
     k2 = kx * kx + ky * ky
     ok = k2 > 0
@@ -96,8 +100,16 @@ def biaxial_oblique_vectors(n_alpha, n_beta, n_gamma, r, kx, ky, polarizer_rad, 
     kzb, u0, u1, b0, b1 = jax.lax.optimization_barrier((kzb, u0, u1, b0, b1))
     eps = float(jnp.finfo(jnp.result_type(kzb)).eps)
     eta = (1 / (n_alpha * n_alpha), 1 / eb, 1 / (n_gamma * n_gamma))
-    f0, f1 = _pair(rp, kt, kzb, (u0, u1), d1, d3, eta, eps)
-    g0, g1 = _pair(rp, kt, -kzb, (b0, b1), d1, d3, eta, eps)
-    w0, w1 = oblique_faces(f0, f1, g0, g1, k2, cb, sb, polarizer_rad, n_in, n_out, pre, post,
-                           factor)
-    return w0, w1, kzb + u0, u1 - u0
+    (f0, f1), forward = _pair(rp, kt, kzb, (u0, u1), d1, d3, eta, eps)
+    (g0, g1), _ = _pair(rp, kt, -kzb, (b0, b1), d1, d3, eta, eps)
+    if absorption is None:
+        w0, w1 = oblique_faces(f0, f1, g0, g1, k2, cb, sb, polarizer_rad, n_in, n_out, pre,
+                               post, factor)
+        return w0, w1, kzb + u0, u1 - u0
+    x, t = oblique_faces(f0, f1, g0, g1, k2, cb, sb, polarizer_rad, n_in, n_out, pre, post,
+                         factor, factored=True)
+    flux = tuple(f[0] * f[3] - f[1] * f[2] for f in (f0, f1))
+    loss = coupling(*(_principal(rp, *e) for e in forward), *flux,
+                    loss_tensor((n_alpha, n_beta, n_gamma), absorption))
+    w0, w1 = ((xm[0] * tm, xm[1] * tm) for xm, tm in zip(x, t, strict=True))
+    return w0, w1, kzb + u0, u1 - u0, Coupled(x, t, flux, loss)

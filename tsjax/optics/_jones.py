@@ -71,7 +71,13 @@ def cos2pi(cycles):
 
 
 def coherent_intensity(paths: Paths, cos=cos2pi):
-    """``|Σ_m a_m exp(2πi φ_m)|² = Σ_m Σ_k a_m a_k cos 2π(φ_m − φ_k)`` (formula 5)."""
+    """``|Σ_m a_m exp(2πi φ_m)|² = Σ_m Σ_k a_m a_k cos 2π(φ_m − φ_k)`` (formula 5).
+
+    ``paths`` may also be a tuple of `Paths` (the analyser out: the descendants behind
+    two crossed analysers), whose intensities add: the two components do not
+    interfere."""
+    if not isinstance(paths, Paths):
+        return sum(coherent_intensity(p, cos) for p in paths)
     a, phi = paths.amplitude, paths.phase
     m = a.shape[-1]
     # written out: XLA on CPU does not fuse a reduction over a tiny trailing axis

@@ -40,6 +40,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from ._absorption import loss_tensor, uniaxial_rate
 from ._gyration import coupling, gyrotropic_vectors
 from ._modes import safe_sqrt
 
@@ -52,7 +53,8 @@ def _solve2(m00, m01, m10, m11, r0, r1):
 
 
 def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
-                         pre=(1.0, 1.0), post=(1.0, 1.0), factor=None, gyration=None):
+                         pre=(1.0, 1.0), post=(1.0, 1.0), factor=None, gyration=None,
+                         absorption=None):
     """`tsjax.optics._slab.slab_vectors` for the ``"fresnel"`` model, in closed form.
 
     Arguments:
@@ -68,6 +70,9 @@ def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
 
         gyration: None, or ``(g_axis, g_across)`` of an optically active crystal
             (`tsjax.optics._gyration`).
+        absorption: None, or ``(κ_o, κ_e)`` of an absorbing crystal (not with
+            ``gyration``); then the result has a fifth entry, the o and e waves' ``Im
+            k_z`` (`tsjax.optics._absorption`).
 
     Returns:
         ``(w_o, w_e, kz_o, dkz)``: the o and e paths' output fields in the pupil as pairs
@@ -125,7 +130,20 @@ def oblique_slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out,
     if gyration is None:
         w_o, w_e = oblique_faces(o_f, e_f, o_b, e_b, k2, cb, sb, polarizer_rad, n_in, n_out,
                                  pre, post, factor)
-        return w_o, w_e, kz_o, dkz
+        if absorption is None:
+            return w_o, w_e, kz_o, dkz
+        # the forward modes' whole fields (E_z too), switched as their tangential parts
+        e_oy = kz_o * a - kt * cz
+        iso = no2 * b * b + e_oy * e_oy <= eps * no2
+        g_e = ka + kz_e * cz
+        fields = ((zero, one, zero), (-kz_o * b, e_oy, kt * b)), (
+            (kz_o, zero, -kt), (no2 * a - g_e * kt, no2 * b, no2 * cz - g_e * kz_e))
+        eps2 = loss_tensor((n_o, n_e), absorption)
+        rates = tuple(
+            uniaxial_rate(tuple(jnp.where(iso, i, m) for i, m in zip(*pair, strict=True)),
+                          (a, b, cz), f[0] * f[3] - f[1] * f[2], *eps2)
+            for pair, f in zip(fields, (o_f, e_f), strict=True))
+        return w_o, w_e, kz_o, dkz, rates
     (x_o, x_e), (t_o, t_e) = oblique_faces(o_f, e_f, o_b, e_b, k2, cb, sb, polarizer_rad,
                                            n_in, n_out, pre, post, factor, factored=True)
     # the modes' flux along z, E_x H_y − E_y H_x, and the pair's handedness (E_o × E_e)_z

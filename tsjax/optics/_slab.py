@@ -10,7 +10,14 @@ import numpy as np
 
 from .._checks import as_float_array, check_finite, common_float_dtype
 from ..scene._specimen import Plate
-from ._biaxial_slab import biaxial_jones_terms, biaxial_slab_vectors
+from ._absorption import (
+    attenuated,
+    coupled_vectors,
+    loss_tensor,
+    normal_incidence_rate,
+    uniaxial_rate,
+)
+from ._biaxial_slab import biaxial_absorbing_jones, biaxial_jones_terms, biaxial_slab_vectors
 from ._faces import ModeSet, transmission
 from ._gyration import active_phases, coupling, eigen_split, gyrotropic_vectors
 from ._jones import Paths, coherent_intensity, pupil_to_ps
@@ -18,6 +25,7 @@ from ._modes import (
     isotropic_kz,
     isotropic_modes,
     optic_axis,
+    poynting_z,
     transverse_basis,
     uniaxial_kz,
     uniaxial_modes,
@@ -144,14 +152,28 @@ def active_paths_through(vectors, rates, offsets, kz_0, analyzer_rad, thickness_
     return Paths(amplitude=amp, phase=phase, reference_phase=reference)
 
 
+def slab_rates(n_o, n_e, axis, kx, ky, absorption):
+    """The o and e waves' ``Im k_z`` (`tsjax.optics._absorption`) for the absorption
+    indices ``(κ_o, κ_e)``, from their lossless fields."""
+    kz_o, dkz, _ = uniaxial_kz(n_o, n_e, axis, kx, ky)
+    e, h = uniaxial_modes(n_o, axis, kx, ky, kz_o, kz_o + dkz)
+    flux = poynting_z(e, h)
+    eps2 = loss_tensor((n_o, n_e), absorption)
+    c = (axis[..., 0], axis[..., 1], axis[..., 2])
+    return tuple(uniaxial_rate(tuple(e[..., i, m] for i in range(3)), c, flux[..., m], *eps2)
+                 for m in range(2))
+
+
 def slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out, model, pre=(1.0, 1.0),
-                 post=(1.0, 1.0)):
+                 post=(1.0, 1.0), absorption=None):
     """The o and e paths' output fields in the pupil (after the aplanatic objective), for
     unit input from the polariser: ``(w_o, w_e, kz_o, dkz)`` with each ``w`` a pair
     ``(w_x, w_y)``. Independent of the thickness; the phases follow as ``k0 kz d``.
 
     ``pre`` and ``post`` are (p, s) factors of further isotropic faces before and after
-    the slab (a mounting, see `tsjax.scene._mounting.face_factors`)."""
+    the slab (a mounting, see `tsjax.scene._mounting.face_factors`). ``absorption``:
+    None, or ``(κ_o, κ_e)``, and then a fifth entry, the waves' ``Im k_z``
+    (`slab_rates`)."""
     j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
     cb, sb, _ = transverse_basis(kx, ky)
     e_in = pupil_to_ps(polarizer_rad, cb, sb)
@@ -162,7 +184,9 @@ def slab_vectors(n_o, n_e, axis, kx, ky, polarizer_rad, n_in, n_out, model, pre=
         s = (j[..., 1, 0] * e_p + j[..., 1, 1] * e_s) * post[1]
         return (p * cb - s * sb, p * sb + s * cb)  # radial p, azimuthal s → x, y
 
-    return pupil(j_o), pupil(j_e), kz_o, dkz
+    if absorption is None:
+        return pupil(j_o), pupil(j_e), kz_o, dkz
+    return pupil(j_o), pupil(j_e), kz_o, dkz, slab_rates(n_o, n_e, axis, kx, ky, absorption)
 
 
 def slab_amplitudes(n_o, n_e, axis, kx, ky, polarizer_rad, analyzer_rad, n_in, n_out, model):
@@ -202,11 +226,13 @@ def normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model):
 
 
 def normal_incidence_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n_out, model,
-                             factor=1.0):
+                             factor=1.0, absorption=None):
     """`slab_vectors` at ``kx = ky = 0`` in closed form: each path's output field is its
     vibration direction v times ``(v · e) f`` (e along the axis' azimuth, o across it).
     ``factor`` is that of further isotropic faces (the same for p and s at normal
-    incidence)."""
+    incidence). ``absorption``: None, or ``(κ_o, κ_e)``; then also the two waves'
+    ``Im k_z`` (`tsjax.optics._absorption`): κ_o, and for the e wave, which vibrates at
+    the tilt t to the axis' normal plane, ``n³ (κ_e sin²t / n_e³ + κ_o cos²t / n_o³)``."""
     f_o, f_e, kz_o, dkz = normal_incidence_factors(n_o, n_e, axis, n_in, n_out, model)
     f_o, f_e = f_o * factor, f_e * factor
     ve = (jnp.cos(azimuth_rad), jnp.sin(azimuth_rad))
@@ -216,7 +242,13 @@ def normal_incidence_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n
     for v, f in ((vo, f_o), (ve, f_e)):
         c = (v[0] * e[0] + v[1] * e[1]) * f
         out.append((v[0] * c, v[1] * c))
-    return out[0], out[1], kz_o, dkz
+    if absorption is None:
+        return out[0], out[1], kz_o, dkz
+    kappa_o, kappa_e = absorption
+    st2 = axis[..., 0] * axis[..., 0] + axis[..., 1] * axis[..., 1]
+    rate_e = normal_incidence_rate((st2, axis[..., 2] * axis[..., 2]), kz_o + dkz, (n_e, n_o),
+                                   (kappa_e, kappa_o))
+    return out[0], out[1], kz_o, dkz, (kappa_o + 0 * rate_e, rate_e)
 
 
 def normal_incidence_active_vectors(n_o, n_e, axis, azimuth_rad, polarizer_rad, n_in, n_out,
@@ -350,9 +382,15 @@ def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.
         lam, kx, ky, _, _, n_in, n_out, d, r, indices = _broadcast_biaxial(
             plate, wavelength_nm, kx, ky, 0.0, 0.0, n_in, n_out
         )
-        j_o, j_e, kz_o, dkz = biaxial_jones_terms(*indices, r, kx, ky, n_in, n_out, model)
         extra = [i[..., None, None] for i in indices[1:]]
         n_o = indices[0]
+        if plate.material.absorbing:  # the absorption couples the two waves
+            j = biaxial_absorbing_jones(*indices, r, kx, ky, n_in, n_out, model,
+                                        plate.material.kappas(lam), 2 * jnp.pi * d * 1e3 / lam)
+            return _evanescent_guard(j, kx[..., None, None], ky[..., None, None],
+                                     n_in[..., None, None], n_out[..., None, None],
+                                     n_o[..., None, None], *extra)
+        j_o, j_e, kz_o, dkz = biaxial_jones_terms(*indices, r, kx, ky, n_in, n_out, model)
     else:
         lam, kx, ky, _, _, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
             plate, wavelength_nm, kx, ky, 0.0, 0.0, n_in, n_out
@@ -367,11 +405,15 @@ def jones_matrix(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, n_in=1.0, n_out=1.
                                      n_o[..., None, None], *extra)
         j_o, j_e, kz_o, dkz = slab_jones_terms(n_o, n_e, axis, kx, ky, n_in, n_out, model)
     w = 2 * jnp.pi * d * 1e3 / lam
+    rates = (0.0, 0.0)
+    if plate.material.absorbing:  # each wave's amplitude decays as exp(−w Im k_z)
+        rates = slab_rates(n_o, n_e, axis, kx, ky, plate.material.kappas(lam))
 
-    def phasor(phase):
-        return jax.lax.complex(jnp.cos(phase), jnp.sin(phase))[..., None, None]
+    def phasor(phase, rate):
+        loss = jnp.exp(-w * rate)
+        return jax.lax.complex(loss * jnp.cos(phase), loss * jnp.sin(phase))[..., None, None]
 
-    ph_o, ph_e = phasor(w * kz_o), phasor(w * (kz_o + dkz))
+    ph_o, ph_e = phasor(w * kz_o, rates[0]), phasor(w * (kz_o + dkz), rates[1])
     j = j_o.astype(ph_o.dtype) * ph_o + j_e.astype(ph_e.dtype) * ph_e
     return _evanescent_guard(j, kx[..., None, None], ky[..., None, None],
                              n_in[..., None, None], n_out[..., None, None],
@@ -403,10 +445,18 @@ def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polari
         lam, kx, ky, pol, ana, n_in, n_out, d, r, indices = _broadcast_biaxial(
             plate, wavelength_nm, kx, ky, polarizer_deg, analyzer_deg, n_in, n_out
         )
-        w0, w1, kz0, dkz = biaxial_slab_vectors(*indices, r, kx, ky, pol, n_in, n_out, model)
+        absorption = plate.material.kappas(lam) if plate.material.absorbing else None
+        w0, w1, kz0, dkz, *coupled = biaxial_slab_vectors(*indices, r, kx, ky, pol, n_in,
+                                                          n_out, model, absorption=absorption)
         ca, sa = jnp.cos(ana), jnp.sin(ana)
-        amp = jnp.stack([ca * w[0] + sa * w[1] for w in (w0, w1)], axis=-1)
-        paths = paths_through(amp, kz0, dkz, d, lam)
+        if coupled:  # one complex field: its real and imaginary parts a quarter cycle apart
+            v = coupled_vectors(coupled[0], dkz, d, lam)
+            amp = jnp.stack([ca * w[0] + sa * w[1] for w in v], axis=-1)
+            paths = Paths(amp, jnp.stack(jnp.broadcast_arrays(0.0 * kz0, 0.25 + 0 * kz0), -1),
+                          kz0 * d * 1e3 / lam)
+        else:
+            amp = jnp.stack([ca * w[0] + sa * w[1] for w in (w0, w1)], axis=-1)
+            paths = paths_through(amp, kz0, dkz, d, lam)
         t = coherent_intensity(paths, cos=lambda c: jnp.cos(2 * jnp.pi * c))
         return _evanescent_guard(t, kx, ky, n_in, n_out, *indices)
     lam, kx, ky, pol, ana, n_in, n_out, d, axis, n_o, n_e = _broadcast_plane_wave(
@@ -416,6 +466,12 @@ def plane_wave_transmittance(plate: Plate, wavelength_nm, kx=0.0, ky=0.0, polari
         active = active_slab_vectors(n_o, n_e, axis, kx, ky, pol, n_in, n_out, model,
                                      plate.material.gyration(lam))
         paths = active_paths_through(*active, ana, d, lam)
+    elif plate.material.absorbing:
+        w_o, w_e, kz_o, dkz, rates = slab_vectors(n_o, n_e, axis, kx, ky, pol, n_in, n_out,
+                                                  model, absorption=plate.material.kappas(lam))
+        ca, sa = jnp.cos(ana), jnp.sin(ana)
+        amp = [ca * w[0] + sa * w[1] for w in attenuated((w_o, w_e), rates, d, lam)]
+        paths = paths_through(jnp.stack(amp, axis=-1), kz_o, dkz, d, lam)
     else:
         paths = slab_paths(n_o, n_e, axis, d, lam, kx, ky, pol, ana, n_in, n_out, model)
     t = coherent_intensity(paths, cos=lambda c: jnp.cos(2 * jnp.pi * c))

@@ -176,6 +176,10 @@ class PaperMap(InterferenceMap):
 
     def deposit(self, state, flat_bin, paths, valid, first=None):
         del first  # the phase bins are scattered whatever the sampler
+        if not isinstance(paths, Paths):
+            raise ValueError("interference_map='paper' needs the analyser in (its phase bins "
+                             "interfere all of a cell's light at once; with analyzer_deg "
+                             "None use the intensity map)")
         intensity, count = state
         m = paths.amplitude.shape[-1]
         flat_bin, valid = flat_bin.reshape(-1), valid.reshape(-1)

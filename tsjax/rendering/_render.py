@@ -190,6 +190,11 @@ def _make_plan(microscope, shape, n_rays, sampler, interference_map, wavelength_
         raise ValueError(f"dtype must be float32 or float64, got {dtype}")
     if dtype == jnp.float64 and not jax.config.jax_enable_x64:
         raise ValueError("dtype=float64 needs jax.config.update('jax_enable_x64', True)")
+    if isinstance(imap, PaperMap) and microscope.analyzer_deg is None:
+        raise ValueError(
+            "interference_map='paper' needs the analyser in (its phase bins interfere all of "
+            "a cell's light at once); with analyzer_deg=None use the intensity map"
+        )
     if isinstance(imap, PaperMap) and microscope.mode != "orthoscopic":
         raise ValueError(
             "interference_map='paper' is available in orthoscopy only: in conoscopy its "

@@ -12,6 +12,7 @@ import numpy as np
 from .._checks import as_float_array, check_finite
 from ..colour._cie import SPECTRAL_RANGE_NM
 from ..materials._material import index_laws
+from ..optics._absorption import Coupled, attenuated, coupled_vectors
 from ..optics._biaxial_oblique import biaxial_oblique_vectors
 from ..optics._biaxial_slab import biaxial_normal_incidence_vectors, biaxial_slab_vectors
 from ..optics._gyration import active_phases
@@ -36,6 +37,11 @@ MODES = ("orthoscopic", "conoscopic")
 CONOSCOPES = ("aplanatic", "two_lens")
 
 
+def _as_angle_or_none(v):
+    """None (the analyser out), or an angle as a float array."""
+    return None if v is None else as_float_array(v)
+
+
 def _as_point(point):
     """None, or an (x, y) point in µm as a float array."""
     return None if point is None else as_float_array(point)
@@ -50,7 +56,11 @@ class Microscope(eqx.Module):
             the specimen) or ``"conoscopic"`` (an ideal aplanatic conoscope: each pixel a
             direction, ``(kx, ky) = na · (u, v)``, see `Microscope.image_to_wave`).
         polarizer_deg, analyzer_deg: transmission axes in degrees from +x towards +y;
-            0 and 90 are crossed polars.
+            0 and 90 are crossed polars. ``analyzer_deg=None`` takes the analyser out:
+            plane-polarised light, in which absorbing crystals show their body colours and
+            pleochroism (`UniaxialMaterial`'s ``kappa_o``, ``kappa_e``) and transparent
+            ones are colourless (the intensity is that behind two crossed analysers,
+            summed: for every ray, so the two share their random rays).
         stage_deg: rotation of the specimen about z (counter-clockwise seen from the
             observer, the same sense as the azimuth), degrees, about the centre of the
             field of view: the optical axis, over which a centred stage turns. In
@@ -120,7 +130,7 @@ class Microscope(eqx.Module):
     specimen: Specimen
     mode: str = eqx.field(default="orthoscopic", static=True)
     polarizer_deg: jax.Array = eqx.field(default=0.0, converter=as_float_array)
-    analyzer_deg: jax.Array = eqx.field(default=90.0, converter=as_float_array)
+    analyzer_deg: jax.Array | None = eqx.field(default=90.0, converter=_as_angle_or_none)
     stage_deg: jax.Array = eqx.field(default=0.0, converter=as_float_array)
     n_in: jax.Array = eqx.field(default=1.0, converter=as_float_array)
     n_out: jax.Array = eqx.field(default=1.0, converter=as_float_array)
@@ -151,7 +161,8 @@ class Microscope(eqx.Module):
             raise ValueError(f"conoscope must be one of {CONOSCOPES}, got {self.conoscope!r}")
         check_model(self.model)
         for name in ("polarizer_deg", "analyzer_deg", "stage_deg"):
-            check_finite(name, getattr(self, name))
+            if getattr(self, name) is not None:  # analyzer_deg None: the analyser out
+                check_finite(name, getattr(self, name))
         check_finite("n_in", self.n_in, minimum=1.0)
         check_finite("n_out", self.n_out, minimum=1.0)
         check_finite("field_of_view_um", self.field_of_view_um, minimum=1e-9)
@@ -281,13 +292,40 @@ def _orientation(local, stage_deg):
                                 jnp.deg2rad(local.azimuth_deg + stage_deg))
 
 
-def _specimen_paths(w_o, w_e, kz_o, dkz, thickness_um, wavelength_nm, microscope):
-    """The specimen's two paths, through the accessory (if any) and the analyser."""
-    cycles = thickness_um * 1e3 / wavelength_nm
-    phase = jnp.stack([jnp.zeros_like(dkz * cycles), dkz * cycles], axis=-1)
-    return through_accessory((w_o, w_e), phase, kz_o * cycles,
+def _analysed(vectors, phase, reference_phase, wavelength_nm, microscope):
+    """The descendants through the accessory (if any) and the analyser: a `Paths`; with
+    the analyser out (``analyzer_deg`` None), a pair of them, behind analysers along x
+    and y, whose intensities add (`coherent_intensity` takes either)."""
+    if microscope.analyzer_deg is None:
+        return tuple(through_accessory(vectors, phase, reference_phase, angle, wavelength_nm,
+                                       microscope.accessory) for angle in (0.0, jnp.pi / 2))
+    return through_accessory(vectors, phase, reference_phase,
                              jnp.deg2rad(microscope.analyzer_deg), wavelength_nm,
                              microscope.accessory)
+
+
+def _specimen_paths(kernel_out, thickness_um, wavelength_nm, microscope, inside=None):
+    """The specimen's two paths, through the accessory (if any) and the analyser, from a
+    kernel's ``(w_o, w_e, kz_o, dkz[, absorption])``: with ``absorption`` each path's
+    ``Im k_z`` (its wave attenuated on its own: uniaxial crystals), or the waves coupled
+    by it (`tsjax.optics._absorption.Coupled`: biaxial ones); ``inside`` darkens the rays
+    outside."""
+    w_o, w_e, kz_o, dkz, *extra = kernel_out
+    cycles = thickness_um * 1e3 / wavelength_nm
+    zero = jnp.zeros_like(dkz * cycles)
+    if extra and isinstance(extra[0], Coupled):
+        # waves coupled by their absorption: one complex field, its real and imaginary
+        # parts a quarter cycle apart, at wave 0's phase
+        w_o, w_e = coupled_vectors(extra[0], dkz, thickness_um, wavelength_nm)
+        phase = jnp.stack([zero, zero + 0.25], axis=-1)
+    else:
+        if extra:  # each wave attenuated by its own absorption
+            w_o, w_e = attenuated((w_o, w_e), extra[0], thickness_um, wavelength_nm)
+        phase = jnp.stack([zero, dkz * cycles], axis=-1)
+    if inside is not None:
+        w_o, w_e = ((jnp.where(inside, w[0], 0), jnp.where(inside, w[1], 0))
+                    for w in (w_o, w_e))
+    return _analysed((w_o, w_e), phase, kz_o * cycles, wavelength_nm, microscope)
 
 
 def _active_specimen_paths(active, thickness_um, wavelength_nm, microscope, inside=None):
@@ -297,8 +335,7 @@ def _active_specimen_paths(active, thickness_um, wavelength_nm, microscope, insi
     if inside is not None:
         vectors = [(jnp.where(inside, v[0], 0), jnp.where(inside, v[1], 0)) for v in vectors]
     phase, reference = active_phases(rates, offsets, kz_0, thickness_um, wavelength_nm)
-    return through_accessory(vectors, phase, reference, jnp.deg2rad(microscope.analyzer_deg),
-                             wavelength_nm, microscope.accessory)
+    return _analysed(vectors, phase, reference, wavelength_nm, microscope)
 
 
 class WaveTracer(Tracer):
@@ -327,9 +364,8 @@ class WaveTracer(Tracer):
         b = lambda v: jnp.broadcast_to(v, lam.shape)
         polarizer = jnp.deg2rad(m.polarizer_deg)
         if biaxial:
-            w_o, w_e, kz_o, dkz = _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b)
-            dark = lambda w: (jnp.where(inside, w[0], 0), jnp.where(inside, w[1], 0))
-            return _specimen_paths(dark(w_o), dark(w_e), kz_o, dkz, local.thickness_um, lam, m)
+            return _specimen_paths(_biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b),
+                                   local.thickness_um, lam, m, inside)
         tilt, azimuth = _orientation(local, m.stage_deg)
         active = local.gyration is not None  # static: an optically active crystal
         if m.model == "projection":
@@ -339,7 +375,7 @@ class WaveTracer(Tracer):
                 return _active_specimen_paths(active_slab_vectors(
                     *args, tuple(b(g) for g in local.gyration)), local.thickness_um, lam, m,
                     inside)
-            w_o, w_e, kz_o, dkz = slab_vectors(*args)
+            out = slab_vectors(*args, absorption=_broadcast(local.absorption, b))
         else:
             st = jnp.sin(tilt)
             axis = (st * jnp.cos(azimuth), st * jnp.sin(azimuth), jnp.cos(tilt))
@@ -353,11 +389,14 @@ class WaveTracer(Tracer):
                 return _active_specimen_paths(oblique_slab_vectors(
                     local.n_o, local.n_e, axis, kx, ky, polarizer, n_in, n_out, pre, post,
                     factor, gyration=local.gyration), local.thickness_um, lam, m, inside)
-            w_o, w_e, kz_o, dkz = oblique_slab_vectors(
-                local.n_o, local.n_e, axis, kx, ky, polarizer, n_in, n_out, pre, post, factor
-            )
-        dark = lambda w: (jnp.where(inside, w[0], 0), jnp.where(inside, w[1], 0))
-        return _specimen_paths(dark(w_o), dark(w_e), kz_o, dkz, local.thickness_um, lam, m)
+            out = oblique_slab_vectors(local.n_o, local.n_e, axis, kx, ky, polarizer, n_in,
+                                       n_out, pre, post, factor, absorption=local.absorption)
+        return _specimen_paths(out, local.thickness_um, lam, m, inside)
+
+
+def _broadcast(values, b):
+    """A tuple of arrays broadcast by ``b``, or None."""
+    return None if values is None else tuple(b(v) for v in values)
 
 
 def _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b):
@@ -367,7 +406,8 @@ def _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b):
     indices = (local.n_alpha, local.n_beta, local.n_gamma)
     if m.model == "projection":
         return biaxial_slab_vectors(*(b(n) for n in indices), r, kx, ky, b(polarizer),
-                                    b(m.n_in), b(m.n_out), m.model)
+                                    b(m.n_in), b(m.n_out), m.model,
+                                    absorption=_broadcast(local.absorption, b))
     if m.mounting is None:
         n_in, n_out, pre, post, factor = m.n_in, m.n_out, (1.0, 1.0), (1.0, 1.0), None
     else:
@@ -375,7 +415,7 @@ def _biaxial_vectors(m, local, lam, kx, ky, polarizer, layers, b):
                                                layers)
         n_out = n_in
     return biaxial_oblique_vectors(*indices, r, kx, ky, polarizer, n_in, n_out, pre, post,
-                                   factor)
+                                   factor, absorption=local.absorption)
 
 
 class NormalIncidenceTracer(Tracer):
@@ -398,21 +438,21 @@ class NormalIncidenceTracer(Tracer):
             n_in = n_out = n_side
         if isinstance(local, BiaxialLocal):  # static: the indicatrix section normal to z
             r = stage_turned(local.orientation, m.stage_deg)
-            w_o, w_e, kz_o, dkz = biaxial_normal_incidence_vectors(
+            out = biaxial_normal_incidence_vectors(
                 local.n_alpha, local.n_beta, local.n_gamma, r, jnp.deg2rad(m.polarizer_deg),
-                n_in, n_out, m.model, factor)
-            return _specimen_paths(w_o, w_e, kz_o, dkz, local.thickness_um, lam, m)
+                n_in, n_out, m.model, factor, absorption=local.absorption)
+            return _specimen_paths(out, local.thickness_um, lam, m)
         tilt, azimuth = _orientation(local, m.stage_deg)
         axis = optic_axis(tilt, azimuth)
         if local.gyration is not None:  # static: an optically active crystal
             return _active_specimen_paths(normal_incidence_active_vectors(
                 local.n_o, local.n_e, axis, azimuth, jnp.deg2rad(m.polarizer_deg), n_in,
                 n_out, m.model, local.gyration, factor), local.thickness_um, lam, m)
-        w_o, w_e, kz_o, dkz = normal_incidence_vectors(
+        out = normal_incidence_vectors(
             local.n_o, local.n_e, axis, azimuth, jnp.deg2rad(m.polarizer_deg), n_in, n_out,
-            m.model, factor,
+            m.model, factor, absorption=local.absorption,
         )
-        return _specimen_paths(w_o, w_e, kz_o, dkz, local.thickness_um, lam, m)
+        return _specimen_paths(out, local.thickness_um, lam, m)
 
 
 class _Wavelengths(NamedTuple):
@@ -463,7 +503,10 @@ def wave_paths(microscope: Microscope, wavelength_nm, kx=0.0, ky=0.0, x_um=None,
         (..., M) in cycles relative to descendant 0 and ``reference_phase`` (...,) that
         of descendant 0 from the entrance face. The amplitudes do not depend on the
         crystal's thickness; its phases grow in proportion to it (the accessory's do
-        not), so that one evaluation gives a plate's figure at every thickness.
+        not), so that one evaluation gives a plate's figure at every thickness. An
+        absorbing crystal's amplitudes decay with the thickness (`UniaxialMaterial`'s
+        ``kappa_o``, ``kappa_e``). With the analyser out (``analyzer_deg`` None): a pair
+        of `Paths`, behind analysers along x and along y, whose intensities add.
     """
     if not isinstance(microscope, Microscope):
         raise ValueError(f"microscope must be a Microscope, got {type(microscope).__name__}")

@@ -33,6 +33,12 @@ def _gyration(material, wavelength_nm):
     return material.gyration(wavelength_nm) if material.optically_active else None
 
 
+def _absorption(material, wavelength_nm):
+    """A material's absorption indices (`UniaxialMaterial.kappas`,
+    `BiaxialMaterial.kappas`) if it absorbs, else None (static: the lossless physics)."""
+    return material.kappas(wavelength_nm) if material.absorbing else None
+
+
 class Local(NamedTuple):
     """What a ray meets at one point of a specimen: what `Specimen.local` returns.
 
@@ -47,6 +53,8 @@ class Local(NamedTuple):
         thickness_um: the thickness of crystal the ray crosses, µm (>= 0).
         gyration: None (an inactive crystal), or ``(g_axis, g_across)`` of an optically
             active one (`UniaxialMaterial.gyration`).
+        absorption: None (a crystal that does not absorb), or ``(κ_o, κ_e)`` of an
+            absorbing one (`UniaxialMaterial.kappas`).
     """
 
     n_o: jax.Array
@@ -55,6 +63,7 @@ class Local(NamedTuple):
     azimuth_deg: jax.Array
     thickness_um: jax.Array
     gyration: tuple | None = None
+    absorption: tuple | None = None
 
 
 class BiaxialLocal(NamedTuple):
@@ -69,6 +78,8 @@ class BiaxialLocal(NamedTuple):
             axes in the specimen's frame (x right, y up, z the plate normal towards the
             observer), before the stage turns it.
         thickness_um: the thickness of crystal the ray crosses, µm (>= 0).
+        absorption: None, or ``(κ_α, κ_β, κ_γ)`` of an absorbing crystal
+            (`BiaxialMaterial.kappas`).
     """
 
     n_alpha: jax.Array
@@ -76,6 +87,7 @@ class BiaxialLocal(NamedTuple):
     n_gamma: jax.Array
     orientation: jax.Array
     thickness_um: jax.Array
+    absorption: tuple | None = None
 
 
 def check_rotation(name: str, r, tolerance: float = 1e-5) -> None:
@@ -273,10 +285,12 @@ class Plate(Specimen):
         del x_um, y_um
         if self.biaxial:
             r = _orientation_or_identity(self.orientation, jnp.result_type(wavelength_nm))
-            return BiaxialLocal(*self.material.indices(wavelength_nm), r, self.thickness_um)
+            return BiaxialLocal(*self.material.indices(wavelength_nm), r, self.thickness_um,
+                                _absorption(self.material, wavelength_nm))
         return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
                      self.tilt_deg, self.azimuth_deg, self.thickness_um,
-                     _gyration(self.material, wavelength_nm))
+                     _gyration(self.material, wavelength_nm),
+                     _absorption(self.material, wavelength_nm))
 
     def materials(self):
         return (self.material,)
@@ -324,9 +338,11 @@ class Wedge(Specimen):
         d = jnp.maximum(d, 0.0)
         if self.biaxial:
             r = _orientation_or_identity(self.orientation, jnp.result_type(wavelength_nm))
-            return BiaxialLocal(*self.material.indices(wavelength_nm), r, d)
+            return BiaxialLocal(*self.material.indices(wavelength_nm), r, d,
+                                _absorption(self.material, wavelength_nm))
         return Local(self.material.n_o(wavelength_nm), self.material.n_e(wavelength_nm),
-                     self.tilt_deg, self.azimuth_deg, d, _gyration(self.material, wavelength_nm))
+                     self.tilt_deg, self.azimuth_deg, d, _gyration(self.material, wavelength_nm),
+                     _absorption(self.material, wavelength_nm))
 
     def materials(self):
         return (self.material,)
@@ -445,7 +461,13 @@ class GrainSection(Specimen):
                 g = [m.gyration(wavelength_nm) for m in self.grain_materials]
                 gyration = tuple(pick([jnp.broadcast_to(v[k], jnp.shape(n_o)) for v in g])
                                  for k in range(2))
-            return Local(n_o, n_e, self.tilt_deg[grain], self.azimuth_deg[grain], d, gyration)
+            absorption = None
+            if any(m.absorbing for m in self.grain_materials):
+                k = [m.kappas(wavelength_nm) for m in self.grain_materials]
+                absorption = tuple(pick([jnp.broadcast_to(v[i], jnp.shape(n_o)) for v in k])
+                                   for i in range(2))
+            return Local(n_o, n_e, self.tilt_deg[grain], self.azimuth_deg[grain], d, gyration,
+                         absorption)
         # the uniaxial grains as biaxial crystals with two equal indices
         dtype = jnp.result_type(wavelength_nm)
         t = jnp.deg2rad(self.tilt_deg[grain]).astype(dtype)
@@ -466,7 +488,20 @@ class GrainSection(Specimen):
                for m in self.grain_materials]
         indices = [pick([jnp.broadcast_to(p[k], jnp.shape(grain)) for p in per])
                    for k in range(3)]
-        return BiaxialLocal(*indices, r, d)
+        absorption = None
+        if any(m.absorbing for m in self.grain_materials):
+            per_k = []  # a uniaxial grain's κ_o on its two equal axes, κ_e on c
+            for m in self.grain_materials:
+                if isinstance(m, BiaxialMaterial):
+                    per_k.append(m.kappas(wavelength_nm))
+                else:
+                    k_o, k_e = (jnp.broadcast_to(v, jnp.shape(grain))
+                                for v in m.kappas(wavelength_nm))
+                    pos = n_e >= n_o  # the ray's own grain's sign (as r_uni above)
+                    per_k.append((jnp.where(pos, k_o, k_e), k_o, jnp.where(pos, k_e, k_o)))
+            absorption = tuple(pick([jnp.broadcast_to(p[k], jnp.shape(grain)) for p in per_k])
+                               for k in range(3))
+        return BiaxialLocal(*indices, r, d, absorption)
 
     def materials(self):
         return tuple(self.grain_materials)
