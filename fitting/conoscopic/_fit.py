@@ -418,8 +418,10 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         data_pre["brightness"] = pre_target.sum(axis=-1)
         offsets = (np.arange(0.0, p_period, 22.5) if polarizer_deg is None else [0.0])
         static_pre += (("chroma", True),)
-        if material is not None and np.size(starts["thickness_um"]) > 1:
+        if (material is not None and not material.absorbing
+                and np.size(starts["thickness_um"]) > 1):
             # each crystal orientation's physics once, for its whole grid of thicknesses
+            # (an absorbing crystal's amplitudes decay with it: not tabulated)
             data_pre = _tabulated(coarse_spec, starts, data_pre, static_pre)
         prerank = (Bound(_model, static_pre), data_pre, gr_pre.weight.reshape(-1),
                    pre_target, _PRERANK_KEEP, {"polarizer_deg": offsets})

@@ -79,17 +79,23 @@ def tabulated(material, wavelengths_nm, n_o=None, n_e=None):
     nm, where values are reported); or, with ``material=None``, the tables ``n_o``/``n_e``
     given as functions of the wavelength. A `tsjax.BiaxialMaterial` keeps its kind."""
     lam = np.unique(np.concatenate([np.asarray(wavelengths_nm, float), [550.0, 589.3]]))
+    tab = lambda f: _Tabulated(jnp.asarray(lam, float), jnp.asarray(np.asarray(f(lam)), float))
+    # an absorbing crystal keeps its absorption (its κ tabulated too)
+    absorbing = material is not None and material.absorbing
     if isinstance(material, tsjax.BiaxialMaterial):
         t = [_Tabulated(jnp.asarray(lam, float), jnp.asarray(np.asarray(n), float))
              for n in material.indices(lam)]
+        kappas = {} if not absorbing else {
+            k: tab(getattr(material, k)) for k in ("kappa_alpha", "kappa_beta", "kappa_gamma")}
         return tsjax.BiaxialMaterial(n_alpha=t[0], n_beta=t[1], n_gamma=t[2],
-                                     name=material.name, source=material.source)
+                                     name=material.name, source=material.source, **kappas)
     f_o = material.n_o if material is not None else n_o
     f_e = material.n_e if material is not None else n_e
-    tab = lambda f: _Tabulated(jnp.asarray(lam, float), jnp.asarray(np.asarray(f(lam)), float))
     # an optically active crystal keeps its activity (its rotatory power tabulated too)
     activity = ({} if material is None or not material.optically_active else dict(
         rotatory_power=tab(material.rotatory_power), rotatory_ratio=material.rotatory_ratio))
+    if absorbing:
+        activity.update(kappa_o=tab(material.kappa_o), kappa_e=tab(material.kappa_e))
     return tsjax.UniaxialMaterial(n_o=tab(f_o), n_e=tab(f_e), **activity)
 
 

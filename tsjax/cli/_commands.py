@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import time
@@ -28,6 +29,17 @@ from ._main import (
 )
 
 MODES = ("orthoscopic", "conoscopic", "wedge")
+
+
+def analyzer_angle(text: str):
+    """``--analyzer-deg``: an angle in degrees, or ``out`` (None: plane-polarised light)."""
+    if text.strip().lower() == "out":
+        return None
+    try:
+        return finite_float(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected a finite number of degrees or 'out', got "
+                                         f"{text!r}") from None
 ACCESSORIES = ("none", "gypsum", "mica", "quartz_wedge")
 TIFF_SCALE = 65535  # a 16-bit TIFF holds round(transmittance × this)
 
@@ -85,17 +97,24 @@ def _material(args):
 
     material = indices_material(args)
     handedness = getattr(args, "handedness", None)
+    absorbing = bool(getattr(args, "absorbing", False))
     if material is not None:
         if handedness is not None:
             raise CLIError("--handedness: give it with --mineral (an optically active "
                            "mineral of tsjax's data, quartz), not with --n-o/--n-e")
+        if absorbing:
+            raise CLIError("--absorbing: give it with --mineral (a coloured mineral of "
+                           "tsjax's data, schorl), not with --n-o/--n-e")
         return material
     try:
         name = args.mineral or "calcite"
         if name.strip().lower() not in tsjax.minerals():
             raise ValueError
-        return tsjax.mineral(name, handedness=handedness)
+        return tsjax.mineral(name, handedness=handedness, absorbing=absorbing)
     except ValueError as e:
+        for flag, given in (("handedness", handedness is not None), ("absorbing", absorbing)):
+            if given and str(e).startswith(f"{flag}"):
+                raise CLIError(f"--{flag}: {str(e).removeprefix(f'{flag}: ')}") from None
         if handedness is not None and str(e):
             raise CLIError(f"--handedness: {str(e).removeprefix('handedness: ')}") from None
         known = ", ".join(tsjax.minerals())
@@ -155,6 +174,7 @@ def _metadata(args, material, img, scope, thickness, tilt, azimuth, fov, shape, 
         tsjax_version=version(), command=command_line(args),
         mode=args.mode, material=material.name, material_source=material.source,
         handedness=getattr(args, "handedness", None),
+        absorbing=bool(getattr(args, "absorbing", False)),
         thickness_um=thickness, tilt_deg=tilt, azimuth_deg=azimuth,
         stage_deg=args.stage_deg, polarizer_deg=args.polarizer_deg,
         analyzer_deg=args.analyzer_deg, accessory=args.accessory,
@@ -253,8 +273,10 @@ def run_render(args) -> int:
         _write_spectrum(args.spectrum, img, meta)
         wrote.append(args.spectrum)
     active = f" ({args.handedness}-handed)" if getattr(args, "handedness", None) else ""
+    active += " (absorbing)" if getattr(args, "absorbing", False) else ""
     what = (f"{material.name}{active} {thickness:g} µm, tilt {tilt:g}°, azimuth {azimuth:g}°"
-            + (f", wedge {wedge_angle(args):g}°" if args.mode == "wedge" else ""))
+            + (f", wedge {wedge_angle(args):g}°" if args.mode == "wedge" else "")
+            + (", analyser out" if args.analyzer_deg is None else ""))
     print(f"wrote {', '.join(wrote)}: {shape[0]}×{shape[1]} {args.mode}, {what}; "
           f"{img.n_rays:.3g} rays in {seconds:.2f} s")
     return 0
@@ -411,6 +433,10 @@ def register(sub) -> None:
                    help="optical activity of an active mineral (quartz): right-handed "
                         "(dextrorotatory) or left-handed; default: left out, as thin "
                         "sections may (a thick basal plate shows a coloured centre)")
+    s.add_argument("--absorbing", action="store_true",
+                   help="give a coloured mineral its absorption (tsjax.data.absorption: "
+                        "schorl), for its body colour and pleochroism; see "
+                        "--analyzer-deg out")
     s.add_argument("--thickness-um", type=nonnegative_float, metavar="D",
                    help="thickness in um (wedge: at its thin, left edge); default 30 "
                         "(wedge 0)")
@@ -425,8 +451,9 @@ def register(sub) -> None:
                    help="stage rotation (counter-clockwise)")
     m.add_argument("--polarizer-deg", type=finite_float, default=0.0, metavar="DEG",
                    help="polariser's transmission axis from +x")
-    m.add_argument("--analyzer-deg", type=finite_float, default=90.0, metavar="DEG",
-                   help="analyser's transmission axis (90: crossed polars)")
+    m.add_argument("--analyzer-deg", type=analyzer_angle, default=90.0, metavar="DEG",
+                   help="analyser's transmission axis (90: crossed polars), or 'out': "
+                        "plane-polarised light")
     m.add_argument("--accessory", choices=ACCESSORIES, default="none",
                    help="plate in the tube, slow direction NE-SW: gypsum (550 nm), mica "
                         "(147 nm), quartz_wedge (0-2200 nm)")

@@ -42,14 +42,11 @@ def _absorption(key: str, absorbing, names) -> dict:
         raise ValueError(f"absorbing must be True or False, got {absorbing!r}")
     if not absorbing:
         return {}
-    if key not in ABSORPTION:
+    models = sorted(k for k, v in ABSORPTION.items() if len(v.laws) == len(names))
+    if key not in models:
         raise ValueError(f"absorbing: no absorption model for {key} in tsjax.data.absorption "
-                         f"(models: {', '.join(sorted(ABSORPTION))})")
-    laws = ABSORPTION[key].laws
-    if len(laws) != len(names):
-        raise ValueError(f"absorbing: {key}'s absorption model is for a "
-                         f"{'uniaxial' if len(laws) == 2 else 'biaxial'} crystal")
-    return dict(zip(names, laws, strict=True))
+                         f"(models: {', '.join(models)})")
+    return dict(zip(names, ABSORPTION[key].laws, strict=True))
 
 
 def mineral(name: str, handedness: str | None = None, absorbing: bool = False

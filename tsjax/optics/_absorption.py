@@ -26,7 +26,7 @@ import jax
 import jax.numpy as jnp
 
 __all__ = ["uniaxial_rate", "normal_incidence_rate", "loss_tensor",
-           "attenuated", "Coupled", "coupling", "propagator", "coupled_vectors"]
+           "attenuated", "Coupled", "coupling", "propagator", "coupled_vectors", "as_complex"]
 
 
 def loss_tensor(indices, kappas):
@@ -89,6 +89,11 @@ def coupling(e0, e1, flux0, flux1, eps2):
             dot(e0, e1) / (2 * jnp.sqrt(flux0 * flux1)))
 
 
+def as_complex(x):
+    """A real array as complex (strict dtype promotion has no implicit real → complex)."""
+    return jax.lax.complex(x, jnp.zeros_like(x))
+
+
 def _cos_sinc(z):
     """``(cos √z, sin √z / √z)`` of complex ``z``: both entire in z, by their series near
     z = 0 (where √z has no derivative), so that values and gradients stay finite at the
@@ -116,7 +121,7 @@ def propagator(dkz, loss, w):
     half = 0.5 * dkz
     n00 = jax.lax.complex(-half, 0.5 * (a00 - a11))
     n01 = jax.lax.complex(jnp.zeros_like(a01), a01)
-    c, s = _cos_sinc(w * w * (n00 * n00 + n01 * n01))
+    c, s = _cos_sinc(as_complex(w * w) * (n00 * n00 + n01 * n01))
     iws = jax.lax.complex(jnp.zeros_like(w), w) * s
     decay = jnp.exp(-0.5 * w * (a00 + a11))
     pref = jax.lax.complex(decay * jnp.cos(w * half), decay * jnp.sin(w * half))
@@ -130,7 +135,9 @@ def coupled_vectors(coupled: Coupled, dkz, thickness_um, wavelength_nm):
     (x0, x1), (t0, t1), (f0, f1), loss = coupled
     u00, u11, u01 = propagator(dkz, loss, 2 * jnp.pi * thickness_um * 1e3 / wavelength_nm)
     r = jnp.sqrt(f1 / f0)
-    m0 = u00 * t0 + u01 * r * t1  # wave 0's and wave 1's amplitudes at the exit face
-    m1 = u11 * t1 + u01 * t0 / r
-    v = [x0[i] * m0 + x1[i] * m1 for i in range(2)]
+    t0, t1 = as_complex(t0), as_complex(t1)
+    # wave 0's and wave 1's amplitudes at the exit face
+    m0 = u00 * t0 + u01 * as_complex(r) * t1
+    m1 = u11 * t1 + u01 * t0 / as_complex(r)
+    v = [as_complex(x0[i]) * m0 + as_complex(x1[i]) * m1 for i in range(2)]
     return [(jnp.real(v[0]), jnp.real(v[1])), (jnp.imag(v[0]), jnp.imag(v[1]))]

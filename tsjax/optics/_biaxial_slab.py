@@ -14,7 +14,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ._absorption import Coupled, coupling, loss_tensor, propagator
+from ._absorption import Coupled, as_complex, coupling, loss_tensor, propagator
 from ._biaxial import biaxial_modes, entries, section_indices
 from ._faces import ModeSet, transmission
 from ._jones import pupil_to_ps
@@ -95,9 +95,9 @@ def biaxial_absorbing_jones(n_alpha, n_beta, n_gamma, r, kx, ky, n_in, n_out, mo
     x, y, kz0, dkz, (flux, loss) = biaxial_faces(n_alpha, n_beta, n_gamma, r, kx, ky, n_in,
                                                  n_out, model, absorption)
     u00, u11, u01 = propagator(dkz, loss, w)
-    ratio = jnp.sqrt(flux[..., 1] / flux[..., 0])
+    ratio = as_complex(jnp.sqrt(flux[..., 1] / flux[..., 0]))
     u = [[u00, u01 * ratio], [u01 / ratio, u11]]
-    j = sum(u[m][n][..., None, None] * (x[..., :, m:m + 1] * y[..., n:n + 1, :])
+    j = sum(u[m][n][..., None, None] * as_complex(x[..., :, m:m + 1] * y[..., n:n + 1, :])
             for m in range(2) for n in range(2))
     return j * jax.lax.complex(jnp.cos(w * kz0), jnp.sin(w * kz0))[..., None, None]
 
