@@ -163,6 +163,18 @@ def test_render_orthoscopic_tiff_is_the_spectrum_times_65535(tmp_path):
                                atol=1e-4)
 
 
+def test_render_a_coloured_mineral_in_plane_polarised_light(tmp_path):
+    r = ok(cli("render", "--mineral", "schorl", "--absorbing", "--analyzer-deg", "out",
+               "--azimuth-deg", 90, "--sampler", "quadrature", "--size", "8", "8",
+               "--output", "s.png", "--spectrum", "s.npz", cwd=tmp_path))
+    assert "schorl (absorbing)" in r.stdout and "analyser out" in r.stdout
+    rgb = png(tmp_path / "s.png")[..., :3].astype(float)
+    assert np.all(rgb[..., 1] > rgb[..., 0] + 0.1) and np.all(rgb[..., 2] > rgb[..., 0] + 0.1)
+    with np.load(tmp_path / "s.npz") as d:
+        meta = json.loads(str(d["metadata"]))
+    assert meta["absorbing"] is True and meta["analyzer_deg"] is None
+
+
 MODULES_PROBE = textwrap.dedent("""
     import runpy, sys
     sys.argv = ["tsjax"] + sys.argv[1:]
@@ -430,6 +442,8 @@ def test_bad_arguments_give_one_line_and_exit_2(args, words, bad_files, tmp_path
     (["render", "--n-o", "1.5", "--n-e", "1.6", "--handedness", "left"],
      ["--handedness", "--n-o"]),
     (["render", "--handedness", "up"], ["--handedness"]),
+    (["render", "--mineral", "calcite", "--absorbing"], ["--absorbing", "calcite"]),
+    (["render", "--analyzer-deg", "sideways"], ["--analyzer-deg", "'out'"]),
     (["render", "--spectrum", "out.jpg"], ["--spectrum", ".npz"]),
     (["render", "--output", "no/such/dir/x.png"], ["--output", "no such directory"]),
     (["render", "--no-cache", "--cache-dir", "x"], ["--cache-dir", "--no-cache"]),
