@@ -465,6 +465,8 @@ def test_bad_arguments_give_one_line_and_exit_2(args, words, bad_files, tmp_path
     (["fit", "conoscopic", "x.png", "--crystal", "auto", "--mineral", "quartz"],
      ["--crystal auto", "--mineral"]),
     (["identify"], ["--report"]),
+    (["identify", "--pleochroic", "yes"], ["--pleochroic", "measurement"]),
+    (["identify", "--pleochroic", "maybe"], ["--pleochroic"]),
     (["identify", "--report", "nothing.json"], ["--report", "no such file"]),
     (["identify", "--retardation-nm", "-3"], ["--retardation-nm"]),
     (["identify", "--birefringence", "0.01", "--minerals", "kryptonite"], ["kryptonite"]),

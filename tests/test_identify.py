@@ -179,6 +179,28 @@ def test_optic_sign_separates_minerals_of_like_birefringence():
     assert fitting.identify(*signed).ranking == minus.ranking
 
 
+def test_pleochroism_tells_biotite_from_muscovite():
+    """Micas of like birefringence: seen pleochroic, biotite (strong) outranks muscovite
+    (none) many times over; seen not, the other way round. The classes follow the data's
+    words."""
+    from fitting.identification._likelihood import PLEOCHROIC_P, pleochroism_class
+
+    ev = [fitting.Evidence(retardation_nm=x, retardation_sigma_nm=20.0)
+          for x in (900.0, 1300.0, 1450.0)]
+    seen, unseen, none = (fitting.identify(*ev, pleochroic=v) for v in (True, False, None))
+    ratio = lambda r: r.probability("biotite") / r.probability("muscovite")
+    assert ratio(seen) > 20 * ratio(none) and ratio(none) > 5 * ratio(unseen)
+    assert seen.probability("biotite") > seen.probability("muscovite")
+    assert unseen.probability("muscovite") > unseen.probability("biotite")
+    for name, cls in (("biotite", "strong"), ("muscovite", "none"), ("hornblende", "moderate"),
+                      ("quartz", "none"), ("tourmaline", "strong"), ("beryl", "variable"),
+                      ("enstatite", "variable"), ("rutile", "weak")):
+        assert pleochroism_class(entry(name).pleochroism) == cls, name
+    assert PLEOCHROIC_P["none"] < PLEOCHROIC_P["variable"] < PLEOCHROIC_P["strong"]
+    with pytest.raises(ValueError, match="pleochroic"):
+        fitting.identify(*ev, pleochroic="yes")
+
+
 # ------------------------------------------------------------------------------------------
 # No good match, exact evidence
 

@@ -332,15 +332,19 @@ def run_identify(args) -> int:
         raise CLIError("--two-e-sigma-deg goes with --two-e-deg")
     if args.two_e_deg is not None and args.two_e_deg > 180:
         raise CLIError(f"--two-e-deg: 2E must be in [0, 180], got {args.two_e_deg:g}")
+    pleochroic = None if args.pleochroic is None else args.pleochroic == "yes"
     if (not evidence and args.sign is None and args.two_v_deg is None
-            and args.two_e_deg is None):
+            and args.two_e_deg is None and pleochroic is None):
         raise CLIError("give a fit report (--report fit.json) or measured values "
                        "(--retardation-nm, --birefringence, ...)")
     import fitting
 
     two_v = None if args.two_v_deg is None else (args.two_v_deg, args.two_v_sigma_deg or 0.0)
     two_e = None if args.two_e_deg is None else (args.two_e_deg, args.two_e_sigma_deg or 0.0)
-    if not evidence:  # a sign, a 2V or a 2E alone
+    if not evidence:  # a sign, a 2V, a 2E or the pleochroism alone
+        if pleochroic is not None and args.sign is None and two_v is None and two_e is None:
+            raise CLIError("--pleochroic: give it with a measurement (a report, a "
+                           "retardation, a sign, ...): alone it cannot rank the minerals")
         if args.sign is not None:
             evidence = [dict(sign=args.sign)]
         elif two_v is not None:
@@ -351,7 +355,8 @@ def run_identify(args) -> int:
     if thickness is not None and args.thickness_sigma_um is not None:
         thickness = (thickness, args.thickness_sigma_um)
     result = fitting.identify(*evidence, thickness_um=thickness, sign=args.sign,
-                              two_v_deg=two_v, two_e_deg=two_e, minerals=args.minerals)
+                              two_v_deg=two_v, two_e_deg=two_e, pleochroic=pleochroic,
+                              minerals=args.minerals)
     print(f"thickness: {result.thickness}")
     print(result.table(args.top))
     if args.json:
@@ -568,6 +573,9 @@ def register(sub) -> None:
                         "n_beta sin V: a figure measures it without the mean index)")
     e.add_argument("--two-e-sigma-deg", type=nonnegative_float, metavar="S",
                    help="its standard error (a floor of 2 degrees is always added)")
+    e.add_argument("--pleochroic", choices=("yes", "no"),
+                   help="whether the grains change colour in plane-polarised light as the "
+                        "stage turns")
     e.add_argument("--thickness-um", type=positive_float, metavar="D",
                    help="the section's thickness (overrides the reports')")
     e.add_argument("--thickness-sigma-um", type=nonnegative_float, metavar="S",

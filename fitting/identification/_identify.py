@@ -31,6 +31,7 @@ from ._likelihood import (
     _bound_logl,
     _Item,
     _n_mean_logl,
+    _pleochroic_logl,
     _product_logl,
     _retardation_logl,
     _sign_logl,
@@ -213,7 +214,7 @@ def _two_e(two_e_deg):
 
 
 def identify(*evidence, thickness_um=None, sign=None, two_v_deg=None, two_e_deg=None,
-             minerals=None) -> Identification:
+             pleochroic=None, minerals=None) -> Identification:
     """Rank the candidate minerals by their posterior probability given the evidence.
 
     Arguments:
@@ -232,6 +233,9 @@ def identify(*evidence, thickness_um=None, sign=None, two_v_deg=None, two_e_deg=
             V), exact or ``(value, sigma)``: what an acute-bisectrix figure measures
             without the mean index (a biaxial fit of an unknown material gives it, and
             its item counts it instead of its 2V).
+        pleochroic: True if the phase's grains change colour in plane-polarised light as
+            the stage turns (`tsjax.Microscope(analyzer_deg=None)`), False if they keep one
+            colour (or are colourless), None (the default) if not looked at.
         minerals: candidate names (case-insensitive); default every species in
             `tsjax.data.MINERALS` (uniaxial and isotropic) and
             `tsjax.data.BIAXIAL_MINERALS` (the group entries ``tourmaline``,
@@ -273,6 +277,10 @@ def identify(*evidence, thickness_um=None, sign=None, two_v_deg=None, two_e_deg=
     - 2E ± σ (degrees): the same against the mineral's range of 2 asin(n_β sin V) over its
       2V and n_β ranges (180° where the optic axes do not leave into air), widened by
       `TWO_E_TOLERANCE_DEG` (5°).
+    - pleochroism seen (or not): p (or 1 − p), p the chance that a grain of the mineral
+      changes colour in plane-polarised light, by the strength of the handbook's
+      pleochroism (`PLEOCHROIC_P`: none 0.03, none-to-weak or only in coloured varieties
+      0.3, weak 0.6, moderate 0.85, strong 0.9; isotropic minerals 0.03).
 
     Biaxial minerals enter as the uniaxial ones do, with the apparent birefringence
     δ(k) = n_slow − n_fast of the indicatrix's section normal to the wave normal k (exact:
@@ -295,6 +303,8 @@ def identify(*evidence, thickness_um=None, sign=None, two_v_deg=None, two_e_deg=
         raise ValueError("evidence: give at least one measurement (a fit result, an "
                          "Evidence or a dict of its fields)")
     sign = _check_sign("sign", sign)
+    if pleochroic not in (None, True, False):
+        raise ValueError(f"pleochroic: must be True, False or None, got {pleochroic!r}")
     names = _candidates(minerals)
     given = _thickness(thickness_um)
     evs = tuple(_as_evidence(e, f"evidence[{i}]") for i, e in enumerate(evidence))
@@ -354,6 +364,8 @@ def identify(*evidence, thickness_um=None, sign=None, two_v_deg=None, two_e_deg=
         logl += _two_v_logl(v, s, tab)
     for v, s in two_es:
         logl += _two_e_logl(v, s, tab)
+    if pleochroic is not None:
+        logl += _pleochroic_logl(bool(pleochroic), names)
 
     post = np.exp(logl - logsumexp(logl))
     order = np.argsort(-post, kind="stable")

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -378,6 +379,46 @@ def _two_e_logl(two_e, sigma, tab):
     with np.errstate(invalid="ignore"):
         logl = _log_box_gauss(two_e, np.nan_to_num(lo), np.nan_to_num(hi), sig)
     return np.where(tab.isotropic, math.log(SIGN_FLOOR / 180.0), logl)
+
+
+# How often a grain of a mineral is seen to change colour in plane-polarised light as the
+# stage turns, by the strength the handbooks give its pleochroism (the words of the data's
+# ``pleochroism``): never (none), in some grains (none to weak, or only in coloured
+# varieties), often (weak), nearly always (moderate, strong; not in sections normal to an
+# optic axis, which show one colour).
+PLEOCHROIC_P = {"none": 0.03, "variable": 0.3, "weak": 0.6, "moderate": 0.85,
+                "strong": 0.9}
+
+
+def pleochroism_class(text: str) -> str:
+    """The class of `PLEOCHROIC_P` of a mineral's ``pleochroism`` description."""
+    t = (text or "").strip().lower()
+    head = re.split(r"[:;,(]", t, maxsplit=1)[0].strip()
+    if head in ("", "none") or head.startswith("none in"):
+        return "none"
+    if head.startswith("none") or " in " in f" {head} " or head.startswith("very weak"):
+        return "variable"
+    if "strong" in head:
+        return "strong" if head == "strong" else "moderate"
+    if "moderate" in head:
+        return "moderate"
+    return "weak"
+
+
+@functools.lru_cache(maxsize=64)
+def pleochroic_p(names) -> np.ndarray:
+    """Each candidate's `PLEOCHROIC_P` (isotropic minerals: never)."""
+    out = []
+    for n in names:
+        e = entry(n)
+        iso = getattr(e, "optic_class", "") == "isotropic"
+        out.append(PLEOCHROIC_P["none" if iso else pleochroism_class(e.pleochroism)])
+    return np.asarray(out)
+
+
+def _pleochroic_logl(seen: bool, names):
+    p = pleochroic_p(tuple(names))
+    return np.log(p if seen else 1.0 - p)
 
 
 def _sign_logl(sign, tab):
