@@ -80,14 +80,16 @@ def conoscopic_target(material, thickness_um, tilt_deg, azimuth_deg, polarizer_d
 
 
 def orthoscopic_colours(material, thickness_um, tilt_deg, azimuth_deg, stage_deg,
-                        accessory, *, seed=0, noise=0.0):
+                        accessory, *, seed=0, noise=0.0, orientation=None):
     """Mean linear-RGB colours (N, 3) of small Monte Carlo renders of one grain, one per
-    (stage angle, accessory), through a camera with white-balance gains and noise."""
+    (stage angle, accessory), through a camera with white-balance gains and noise; a
+    biaxial grain by its ``orientation`` (tilt and azimuth then unused)."""
     rng = np.random.default_rng(seed)
+    plate = (tsjax.Plate(material, thickness_um, tilt_deg, azimuth_deg) if orientation is None
+             else tsjax.Plate(material, thickness_um, orientation=orientation))
     out = []
     for i, (s, a) in enumerate(zip(stage_deg, accessory, strict=True)):
-        scope = tsjax.Microscope(tsjax.Plate(material, thickness_um, tilt_deg, azimuth_deg),
-                                 stage_deg=s, accessory=a, mounting=None)
+        scope = tsjax.Microscope(plate, stage_deg=s, accessory=a, mounting=None)
         img = tsjax.render(scope, shape=(4, 4), n_rays=4 * 4 * 40 * 64, sampler="mc",
                            key=jax.random.key(1000 * seed + i))
         out.append(np.asarray(tsjax.xyz_to_linear_srgb(img.xyz), float).mean(axis=(0, 1)))

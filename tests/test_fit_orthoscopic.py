@@ -28,8 +28,10 @@ from fit_helpers import (
     retardation_nm,
 )
 from matplotlib.figure import Figure
+from scipy.spatial.transform import Rotation
 
 import fitting
+import tsjax
 from fitting.core import _params
 from fitting.orthoscopic import _fit as _orthoscopic
 
@@ -245,3 +247,56 @@ def test_fit_orthoscopic_bad_images(two_colours):
     with pytest.raises(ValueError, match=r"mask\[0\]"):
         fitting.fit_orthoscopic([np.full((4, 4, 3), 0.2)] * 2, stage_deg=[0, 45],
                                 mask=[np.ones((3, 3)), np.ones((4, 4))])
+
+
+# --------------------------------------------------------------------------------------
+# biaxial grains (issue 15 §6)
+
+
+def _biaxial_section(material, euler_deg, thickness_um):
+    """A biaxial grain's orientation and its section's retardation (nm, 550 nm) and slow
+    direction (degrees mod 180), from the indicatrix section (not the fit's model)."""
+    r = Rotation.from_euler("zxz", euler_deg, degrees=True).as_matrix()
+    lam = jnp.asarray(550.0)
+    n_a, n_b, n_g = (float(v) for v in material.indices(lam))
+    # the section's two indices: the eigenvalues of the impermeability on the xy plane
+    inv = r @ np.diag([1 / n_a**2, 1 / n_b**2, 1 / n_g**2]) @ r.T
+    w, v = np.linalg.eigh(inv[:2, :2])  # ascending 1/n²: w[0] the slow wave's
+    slow = math.degrees(math.atan2(v[1, 0], v[0, 0])) % 180.0
+    return r, 1e3 * thickness_um * (1 / math.sqrt(w[0]) - 1 / math.sqrt(w[1])), slow
+
+
+@pytest.mark.filterwarnings("ignore::tsjax.ValidRangeWarning")  # the data's constant indices
+@pytest.mark.parametrize("name, euler", [("forsterite", (30.0, 50.0, 70.0)),
+                                         ("augite", (10.0, 80.0, 45.0))])
+def test_a_biaxial_grain_gives_its_section_retardation_and_slow_direction(name, euler):
+    """Monte Carlo renders of a biaxial grain (the fit's model is a generic retarder):
+    the section's retardation and slow direction, its birefringence against the mineral's,
+    and the note that orthoscopy does not orient the indicatrix."""
+    material = tsjax.biaxial_mineral(name)
+    r, gamma, slow = _biaxial_section(material, euler, 30.0)
+    colours = orthoscopic_colours(material, 30.0, 0.0, 0.0, seed=5, orientation=r,
+                                  **CROSSED_AND_PLATE)
+    fit = fitting.fit_orthoscopic(colours, material=name, thickness_um=30.0,
+                                  **CROSSED_AND_PLATE)
+    assert fit.success, fit.message
+    assert abs(fit.retardation_nm / gamma - 1) < ORTHOSCOPIC_TOL["retardation"]
+    assert angle_error(fit.slow_axis_deg, slow, 180.0) < ORTHOSCOPIC_TOL["slow_axis_deg"]
+    top = float(material.birefringence(589.3))
+    assert fit.params["birefringence_fraction"] == pytest.approx(gamma / 3e4 / top, rel=0.01)
+    assert fit.sign is None and fit.azimuth_deg is None and fit.tilt_deg is None
+    assert any("does not fix the indicatrix orientation" in n for n in fit.notes)
+
+
+@pytest.mark.filterwarnings("ignore::tsjax.ValidRangeWarning")
+def test_a_biaxial_grain_more_birefringent_than_the_mineral_is_not_believed():
+    forsterite = tsjax.biaxial_mineral("forsterite")
+    r = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # X, Z in the section
+    colours = orthoscopic_colours(forsterite, 30.0, 0.0, 0.0, seed=5, orientation=r,
+                                  **CROSSED_AND_PLATE)
+    fit = fitting.fit_orthoscopic(colours, material="labradorite", thickness_um=30.0,
+                                  **CROSSED_AND_PLATE)
+    assert not fit.success and "exceeds" in fit.message and "labradorite" in fit.message
+    with pytest.raises(ValueError, match="sign"):
+        fitting.fit_orthoscopic(colours, material="forsterite", sign="+",
+                                **CROSSED_AND_PLATE)

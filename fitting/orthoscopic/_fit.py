@@ -167,7 +167,12 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             (within 480–620 nm) and its dispersion (a multiple of quartz's) are fitted.
         material: a mineral name or `tsjax.UniaxialMaterial`; its optic sign turns the slow
             direction into the c-axis azimuth, and with ``thickness_um`` the retardation
-            into the tilt.
+            into the tilt. A `tsjax.BiaxialMaterial` (or a biaxial mineral's name): the
+            section is fitted as an unknown crystal's (retardation, slow direction, its
+            birefringence dispersion), and with ``thickness_um`` its birefringence Γ/d is
+            reported against the material's n_γ − n_α (``birefringence_fraction``; a
+            section more birefringent than the mineral is not believed); the indicatrix
+            orientation is not fixed by orthoscopy, and a note says so.
         thickness_um: the section's thickness in µm.
         sign: ``"+"`` or ``"-"``: the optic sign when the material is not given.
         polarizer_deg, analyzer_deg, n_in, n_out, mounting: as in `tsjax.Microscope`
@@ -219,9 +224,18 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     if len({(float(a.retardation_550_nm), float(a.slow_axis_deg)) for a in plates}) > 1:
         raise ValueError("accessory: the images must share one plate (or none)")
     plate = plates[0] if plates else None
-    material = as_material(material)
+    material = as_material(material, biaxial=True)
     if sign not in (None, "+", "-"):
         raise ValueError(f"sign must be None, '+' or '-', got {sign!r}")
+    biaxial = isinstance(material, tsjax.BiaxialMaterial)
+    if biaxial:
+        # a biaxial section at normal incidence is a linear retarder: its retardation,
+        # slow direction and birefringence dispersion are fitted as an unknown crystal's;
+        # the material bounds the birefringence (below) but has no one axis to orient
+        if sign is not None:
+            raise ValueError("sign: a biaxial material's slow direction is not its "
+                             "optic axis' (give sign for uniaxial grains only)")
+        biaxial_material, material = material, None
     if material is not None:
         msign = "+" if float(material.birefringence(_REFERENCE_NM)) > 0 else "-"
         if sign is not None and sign != msign:
@@ -328,7 +342,9 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     notes = []
     used = spec
     if camera != "rich":
-        best = fit(spec, starts, basins)
+        # a solution the solver did not converge on, or one with a value on its bound (a
+        # dispersion at its limit behind which a wrong order hides), ranks after the others
+        best = _demote_on_bounds(fit(spec, starts, basins), spec)
         rms = math.sqrt(float(best.costs[0]) / target.size) / max(float(target.mean()), 1e-6)
     if camera == "rich" or (camera == "auto" and rms > _SIMPLE_RMS):
         # Every start at a plain look, vivid ones and tungsten or LED light, each look its
@@ -368,8 +384,13 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             continue  # a basin reached twice
         seen.append(a)
         alternatives.append(dict(params=a, cost_ratio=ratio))
+        # with the simple camera, a solution the solver did not converge on, or on a
+        # bound, is no rival order (the rich camera's are: behind an implausible camera a
+        # wrong order hides, and its uncertainty covers them)
+        implausible = used is spec and (not successful(best.results[i])
+                                        or _on_bound(best.values[i], used))
         if abs(a["retardation_nm"] / params["retardation_nm"] - 1) > 0.1 and \
-                ratio < indistinct:
+                ratio < indistinct and not implausible:
             ambiguous.append(a)
             lower = min(lower, a["retardation_nm"])
     if ambiguous and used is spec:
@@ -395,13 +416,45 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     if mode == "axis":
         notes.append("the c-axis may dip either way (tilt t and 180° − t look the same at "
                      "normal incidence)")
-    if sign is None:
+    success_reason = None
+    if biaxial:
+        success_reason = _biaxial_report(biaxial_material, params, sigma, thickness_um,
+                                         notes)
+    elif sign is None:
         notes.append("optic sign unknown: no c-axis azimuth (give material or sign)")
     return FitResult(
         kind="orthoscopic", params=params, uncertainty=sigma,
         fitted=tuple(k for k, p in used.items() if p.free), rendered=best.fitted[0],
         target=np.asarray(colours), weight=np.ones(n), cost=float(best.costs[0]),
-        success=successful(best.results[0]), message=result_message(best.results[0]),
+        success=successful(best.results[0]) and success_reason is None,
+        message=success_reason or result_message(best.results[0]),
         steps=int(best.steps[0]), alternatives=alternatives, sign=sign,
         high_order=high_order, notes=tuple(notes),
     )
+
+
+def _biaxial_report(material, params, sigma, thickness_um, notes):
+    """What a biaxial grain's stack says of its section: with the thickness, the section's
+    birefringence Γ/d against the material's n_γ − n_α, as ``birefringence_fraction`` (= sin
+    θ₁ sin θ₂ to first order, θ the wave normal's angles to the two optic axes: 0 looking
+    down an optic axis, 1 in a section holding X and Z); and what it cannot fix. Returns a
+    reason not to believe the fit, or None."""
+    notes.append(f"biaxial ({material.name}): retardation_nm and slow_axis_deg are the "
+                 "section's (n_slow − n_fast of the indicatrix section normal to the light); "
+                 "an orthoscopic stack does not fix the indicatrix orientation (three "
+                 "angles): the section's birefringence leaves a curve of wave normals and "
+                 "the extinction a turn about each, so give a conoscopic figure "
+                 "(fit_conoscopic) for the orientation, 2V and the sign")
+    if thickness_um is None:
+        return None
+    top = float(material.birefringence(_REFERENCE_NM))
+    fraction = params["apparent_birefringence"] / top
+    params["birefringence_fraction"] = fraction
+    sigma["birefringence_fraction"] = sigma.get("apparent_birefringence", 0.0) / top
+    excess = params["apparent_birefringence"] - top
+    allowed = 3.0 * sigma.get("apparent_birefringence", 0.0) + 0.05 * top
+    if excess > allowed:
+        return (f"the section's birefringence {params['apparent_birefringence']:.4f} exceeds "
+                f"{material.name}'s largest, n_γ − n_α = {top:.4f}: another mineral, a "
+                "thicker section or a wrong order")
+    return None
