@@ -229,6 +229,51 @@ def test_retardation_map_without_the_material(section):
         assert abs(slow) < 1.5, (g, grains.slow_axis_deg[k], AZIMUTHS[g])
 
 
+@pytest.mark.filterwarnings("ignore::tsjax.ValidRangeWarning")  # the data's constant indices
+def test_a_biaxial_phase_gives_retardation_and_extinction_maps():
+    """A forsterite section, its material given: the retardation and slow direction of each
+    grain's section (the indicatrix section normal to the light, not the fit's model),
+    and a note that the stack fixes no c-axis. The same setup as the generic map above,
+    so that it reuses that program."""
+    forsterite = tsjax.biaxial_mineral("forsterite")
+    section = tsjax.voronoi_section(forsterite, 6, 10.0 * SIZE, jax.random.key(7),
+                                    (SIZE, SIZE), 30.0)
+    pol = [0.0, 22.5, 45.0, 67.5, 0.0, 22.5]
+    plate = [None] * 4 + ["gypsum"] * 2
+    images = []
+    for i, (p, acc) in enumerate(zip(pol, plate, strict=True)):
+        scope = tsjax.Microscope(section, field_of_view_um=10.0 * SIZE, polarizer_deg=p,
+                                 analyzer_deg=p + 90.0, accessory=acc)
+        img = tsjax.render(scope, shape=(SIZE, SIZE), n_rays=SIZE * SIZE * 40 * 8,
+                           key=jax.random.key(i))
+        images.append(fitting.degrade(np.asarray(img.linear_rgb), seed=i, noise=0.01))
+    omap = fitting.fit_orthoscopic_map(np.stack(images), polarizer_deg=pol, accessory=plate,
+                                       material="forsterite", thickness_um=30.0)
+    assert omap.c_axis is None and omap.tilt_deg is None and omap.azimuth_deg is None
+    assert any("biaxial" in n and "c-axis" in n for n in omap.notes)
+    n_a, n_b, n_g = (float(v) for v in forsterite.indices(550.0))
+    truth = np.asarray(section.labels)
+    checked = 0
+    for g, r in enumerate(np.asarray(section.orientation)):
+        inv = r @ np.diag([1 / n_a**2, 1 / n_b**2, 1 / n_g**2]) @ r.T
+        w, v = np.linalg.eigh(inv[:2, :2])  # w[0]: the slow wave's 1/n²
+        gamma = 30e3 * (1 / np.sqrt(w[0]) - 1 / np.sqrt(w[1]))
+        if gamma < 150.0 or np.sum(truth == g) < 50:  # a near-black grey, or barely in view
+            continue
+        # the grain's pixels' medians (the segmentation of so few grains of distinct
+        # brightness takes grain boundaries for noise: not what is tested here)
+        got = np.nanmedian(omap.retardation_nm[truth == g])
+        assert abs(got / gamma - 1) < 0.05, (g, got, gamma)
+        slow = np.degrees(np.arctan2(v[1, 0], v[0, 0]))
+        d = (omap.slow_axis_deg[truth == g] - slow + 90) % 180 - 90
+        assert abs(np.nanmedian(d)) < 1.5, (g, np.nanmedian(d))
+        checked += 1
+    assert checked >= 4
+    with pytest.raises(ValueError, match="biaxial"):
+        fitting.fit_orthoscopic_map(np.stack(images), polarizer_deg=pol, accessory=plate,
+                                    material="forsterite", illumination=[(0.1, 0.0)] + [None] * 5)
+
+
 def test_exports_and_fabric(omap, tmp_path):
     grains = omap.segment()
     path = grains.to_csv(tmp_path / "grains.csv")

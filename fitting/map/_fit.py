@@ -86,7 +86,12 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
             incidence): oblique parallel beams as in `tsjax.Microscope`, which tell the
             dip of the c-axis.
         material: a mineral name or `tsjax.UniaxialMaterial`: gives the optic sign (the
-            c-axis azimuth) and, with ``thickness_um``, the tilt and the c-axis.
+            c-axis azimuth) and, with ``thickness_um``, the tilt and the c-axis. A
+            `tsjax.BiaxialMaterial` (or a biaxial mineral's name) gives the retardation
+            and extinction (slow-direction) maps of its sections, as with no material
+            (with ``thickness_um``, retardations searched up to 1.2 d (n_γ − n_α) only),
+            and a note in ``.notes`` that the stack fixes no c-axis or indicatrix
+            orientation (normal incidence only).
         thickness_um: the section's thickness in µm.
         mask: (H, W) bool, the pixels to fit (default all).
         analyzer_offset_deg, mounting, illuminant: as in `tsjax.Microscope` and
@@ -154,7 +159,23 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
             raise ValueError(f"illumination[{i}] must be None or a finite (kx, ky), got {k}")
         illum.append(k)
     illum = np.stack(illum)
-    material = as_material(material)
+    material = as_material(material, biaxial=True)
+    notes = []
+    if isinstance(material, tsjax.BiaxialMaterial):
+        # a biaxial section at normal incidence is a linear retarder: the retardation and
+        # extinction maps are an unknown crystal's; there is no one axis to map
+        if any(np.any(k != 0) for k in illum) or fit_thickness:
+            raise ValueError("material: a biaxial phase has no one c-axis whose dip oblique "
+                             "beams (illumination) or the thickness fit would tell; map it "
+                             "at normal incidence (its retardation and extinction)")
+        notes.append(f"biaxial ({material.name}): the retardation and slow-direction "
+                     "(extinction) maps are the sections'; the stack does not fix the "
+                     "indicatrix orientation (three angles) nor a c-axis: no azimuth, tilt "
+                     "or c_axis map")
+        if thickness_um is not None:  # no section is more birefringent than n_γ − n_α
+            top = 1.2e3 * thickness_um * float(material.birefringence(_REFERENCE_NM))
+            max_retardation_nm = min(max_retardation_nm, top)
+        material = thickness_um = None  # the thickness bounds the search, nothing else
     if thickness_um is not None and not (math.isfinite(thickness_um) and thickness_um > 0):
         raise ValueError(f"thickness_um must be positive, got {thickness_um}")
     if mask is None:
@@ -320,7 +341,7 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         mask=fitted, gains=np.asarray(gains), background=np.asarray(cam.background),
         vignetting=float(cam.vignetting), pixel_um=float(pixel_um or 1.0),
         _problem=problem, thickness_um=None if thickness_um is None else float(thickness_um),
-        thickness_sigma_um=thickness_sigma)
+        thickness_sigma_um=thickness_sigma, notes=tuple(notes))
 
 
 def _stack_noise(target, valid, weight, shape, mask):

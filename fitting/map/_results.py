@@ -216,6 +216,7 @@ class OrientationMap:
         believed: (H, W) bool, ``chi2_reduced`` below 4: False where the model does not
             explain the colours (another mineral, a biaxial or strained grain, a
             boundary's mixed pixels, a wrong material or thickness).
+        notes: what the map could not do and why (a biaxial phase: no c-axis map).
     """
 
     retardation_nm: np.ndarray
@@ -237,6 +238,7 @@ class OrientationMap:
     noise: float = float("nan")
     chi2_reduced: np.ndarray | None = None
     believed: np.ndarray | None = None
+    notes: tuple = ()
 
     @property
     def shape(self):

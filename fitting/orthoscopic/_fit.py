@@ -100,12 +100,13 @@ def _on_bound(values, spec, margin=0.02):
     return False
 
 
-def _demote_on_bounds(best, spec):
+def _demote_on_bounds(best, spec, bounds=True):
     """The solutions reordered: those the solver did not converge on after the others, then
-    those with a value on its bound."""
+    (``bounds``) those with a value on its bound."""
     order = sorted(range(len(best.costs)),
                    key=lambda i: (not successful(best.results[i]),
-                                  _on_bound(best.values[i], spec), float(best.costs[i])))
+                                  bounds and _on_bound(best.values[i], spec),
+                                  float(best.costs[i])))
     pick = lambda xs: [xs[i] for i in order]
     return best._replace(values=pick(best.values), derived=pick(best.derived),
                          sigma=pick(best.sigma), costs=best.costs[order],
@@ -236,6 +237,10 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             raise ValueError("sign: a biaxial material's slow direction is not its "
                              "optic axis' (give sign for uniaxial grains only)")
         biaxial_material, material = material, None
+        if thickness_um is not None:  # no section is more birefringent than n_γ − n_α
+            top = 1.2e3 * float(thickness_um) * float(
+                biaxial_material.birefringence(_REFERENCE_NM))
+            max_retardation_nm = min(max_retardation_nm, max(top, 100.0))
     if material is not None:
         msign = "+" if float(material.birefringence(_REFERENCE_NM)) > 0 else "-"
         if sign is not None and sign != msign:
@@ -342,9 +347,9 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     notes = []
     used = spec
     if camera != "rich":
-        # a solution the solver did not converge on, or one with a value on its bound (a
-        # dispersion at its limit behind which a wrong order hides), ranks after the others
-        best = _demote_on_bounds(fit(spec, starts, basins), spec)
+        # a solution the solver did not converge on ranks after the others (one on a bound
+        # need not: rutile's dispersion is at the generic model's limit)
+        best = _demote_on_bounds(fit(spec, starts, basins), spec, bounds=False)
         rms = math.sqrt(float(best.costs[0]) / target.size) / max(float(target.mean()), 1e-6)
     if camera == "rich" or (camera == "auto" and rms > _SIMPLE_RMS):
         # Every start at a plain look, vivid ones and tungsten or LED light, each look its
@@ -384,11 +389,10 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
             continue  # a basin reached twice
         seen.append(a)
         alternatives.append(dict(params=a, cost_ratio=ratio))
-        # with the simple camera, a solution the solver did not converge on, or on a
-        # bound, is no rival order (the rich camera's are: behind an implausible camera a
-        # wrong order hides, and its uncertainty covers them)
-        implausible = used is spec and (not successful(best.results[i])
-                                        or _on_bound(best.values[i], used))
+        # with the simple camera, a solution the solver did not converge on is no rival
+        # order (the rich camera's are: behind an implausible camera a wrong order hides,
+        # and its uncertainty covers them)
+        implausible = used is spec and not successful(best.results[i])
         if abs(a["retardation_nm"] / params["retardation_nm"] - 1) > 0.1 and \
                 ratio < indistinct and not implausible:
             ambiguous.append(a)
