@@ -175,6 +175,19 @@ def test_render_a_coloured_mineral_in_plane_polarised_light(tmp_path):
     assert meta["absorbing"] is True and meta["analyzer_deg"] is None
 
 
+def test_render_a_biaxial_mineral_by_its_euler_angles(tmp_path):
+    """Biotite with Y along the polariser (X the normal): its dark brown Y vibration."""
+    r = ok(cli("render", "--mineral", "biotite", "--absorbing", "--analyzer-deg", "out",
+               "--euler-deg", 0, 90, 90, "--sampler", "quadrature", "--size", "8", "8",
+               "--output", "b.png", "--spectrum", "b.npz", cwd=tmp_path))
+    assert "biotite (absorbing) 30 µm, Euler (0°, 90°, 90°)" in r.stdout
+    rgb = png(tmp_path / "b.png")[..., :3].astype(float)
+    assert np.all(rgb[..., 0] > rgb[..., 1] + 0.1) and np.all(rgb[..., 1] > rgb[..., 2])
+    with np.load(tmp_path / "b.npz") as d:
+        meta = json.loads(str(d["metadata"]))
+    assert meta["euler_deg"] == [0.0, 90.0, 90.0] and "tilt_deg" not in meta
+
+
 MODULES_PROBE = textwrap.dedent("""
     import runpy, sys
     sys.argv = ["tsjax"] + sys.argv[1:]
@@ -444,6 +457,9 @@ def test_bad_arguments_give_one_line_and_exit_2(args, words, bad_files, tmp_path
     (["render", "--handedness", "up"], ["--handedness"]),
     (["render", "--mineral", "calcite", "--absorbing"], ["--absorbing", "calcite"]),
     (["render", "--analyzer-deg", "sideways"], ["--analyzer-deg", "'out'"]),
+    (["render", "--mineral", "biotite", "--tilt-deg", "30"], ["--tilt-deg", "--euler-deg"]),
+    (["render", "--mineral", "quartz", "--euler-deg", "0", "0", "0"], ["--euler-deg"]),
+    (["render", "--mineral", "biotite", "--handedness", "left"], ["--handedness", "biaxial"]),
     (["render", "--spectrum", "out.jpg"], ["--spectrum", ".npz"]),
     (["render", "--output", "no/such/dir/x.png"], ["--output", "no such directory"]),
     (["render", "--no-cache", "--cache-dir", "x"], ["--cache-dir", "--no-cache"]),

@@ -108,6 +108,12 @@ def _material(args):
         return material
     try:
         name = args.mineral or "calcite"
+        if (name.strip().lower() not in tsjax.minerals()
+                and name.strip().lower() in tsjax.biaxial_minerals()):
+            if handedness is not None:
+                raise CLIError(f"--handedness: {name} is biaxial; optical activity is "
+                               "modelled for uniaxial crystals (quartz)")
+            return tsjax.biaxial_mineral(name, absorbing=absorbing)
         if name.strip().lower() not in tsjax.minerals():
             raise ValueError
         return tsjax.mineral(name, handedness=handedness, absorbing=absorbing)
@@ -118,8 +124,8 @@ def _material(args):
         if handedness is not None and str(e):
             raise CLIError(f"--handedness: {str(e).removeprefix('handedness: ')}") from None
         known = ", ".join(tsjax.minerals())
-        raise CLIError(f"--mineral: unknown mineral {args.mineral!r}; known: {known}") \
-            from None
+        raise CLIError(f"--mineral: unknown mineral {args.mineral!r}; known: {known}; and "
+                       f"the biaxial ones of tsjax.biaxial_minerals()") from None
 
 
 def _defaults(args):
@@ -139,15 +145,45 @@ def wedge_angle(args) -> float:
     return 3.0 if args.wedge_angle_deg is None else args.wedge_angle_deg
 
 
+def euler_matrix(phi1_deg, phi_deg, phi2_deg):
+    """Bunge's z-x-z Euler angles (degrees) → the rotation Rz(φ₁) Rx(Φ) Rz(φ₂), (3, 3) nested
+    lists: its columns the indicatrix X, Y, Z in the specimen frame."""
+    import math
+
+    c1, s1 = math.cos(math.radians(phi1_deg)), math.sin(math.radians(phi1_deg))
+    c, s = math.cos(math.radians(phi_deg)), math.sin(math.radians(phi_deg))
+    c2, s2 = math.cos(math.radians(phi2_deg)), math.sin(math.radians(phi2_deg))
+    return [[c1 * c2 - s1 * c * s2, -c1 * s2 - s1 * c * c2, s1 * s],
+            [s1 * c2 + c1 * c * s2, -s1 * s2 + c1 * c * c2, -c1 * s],
+            [s * s2, s * c2, c]]
+
+
+def _specimen(args, material, thickness, tilt, azimuth):
+    import tsjax
+
+    if args.mode != "wedge" and args.wedge_angle_deg is not None:
+        raise CLIError("--wedge-angle-deg applies to --mode wedge only")
+    if isinstance(material, tsjax.BiaxialMaterial):
+        for flag, v in (("--tilt-deg", args.tilt_deg), ("--azimuth-deg", args.azimuth_deg)):
+            if v is not None:
+                raise CLIError(f"{flag}: {material.name} is biaxial: orient its indicatrix "
+                               "with --euler-deg")
+        r = euler_matrix(*(args.euler_deg or (0.0, 0.0, 0.0)))
+        if args.mode == "wedge":
+            return tsjax.Wedge(material, wedge_angle(args), thickness, orientation=r)
+        return tsjax.Plate(material, thickness, orientation=r)
+    if args.euler_deg is not None:
+        raise CLIError("--euler-deg orients a biaxial mineral; orient a uniaxial one with "
+                       "--tilt-deg and --azimuth-deg")
+    if args.mode == "wedge":
+        return tsjax.Wedge(material, wedge_angle(args), thickness, tilt, azimuth)
+    return tsjax.Plate(material, thickness, tilt, azimuth)
+
+
 def _microscope(args, material, thickness, tilt, azimuth, fov):
     import tsjax
 
-    if args.mode == "wedge":
-        specimen = tsjax.Wedge(material, wedge_angle(args), thickness, tilt, azimuth)
-    else:
-        if args.wedge_angle_deg is not None:
-            raise CLIError("--wedge-angle-deg applies to --mode wedge only")
-        specimen = tsjax.Plate(material, thickness, tilt, azimuth)
+    specimen = _specimen(args, material, thickness, tilt, azimuth)
     if args.accessory == "none":
         if args.insertion is not None:
             raise CLIError("--insertion applies to --accessory quartz_wedge only")
@@ -168,6 +204,16 @@ def _microscope(args, material, thickness, tilt, azimuth, fov):
     )
 
 
+def _is_biaxial(material) -> bool:
+    return hasattr(material, "n_beta")
+
+
+def _orientation_meta(args, material, tilt, azimuth) -> dict:
+    if _is_biaxial(material):
+        return dict(euler_deg=list(args.euler_deg or (0.0, 0.0, 0.0)))
+    return dict(tilt_deg=tilt, azimuth_deg=azimuth)
+
+
 def _metadata(args, material, img, scope, thickness, tilt, azimuth, fov, shape, seconds):
     """What the render was: enough to make it again."""
     out = dict(
@@ -175,7 +221,7 @@ def _metadata(args, material, img, scope, thickness, tilt, azimuth, fov, shape, 
         mode=args.mode, material=material.name, material_source=material.source,
         handedness=getattr(args, "handedness", None),
         absorbing=bool(getattr(args, "absorbing", False)),
-        thickness_um=thickness, tilt_deg=tilt, azimuth_deg=azimuth,
+        thickness_um=thickness, **_orientation_meta(args, material, tilt, azimuth),
         stage_deg=args.stage_deg, polarizer_deg=args.polarizer_deg,
         analyzer_deg=args.analyzer_deg, accessory=args.accessory,
         mounting=args.mounting, model=args.model, illuminant=img.illuminant,
@@ -274,7 +320,12 @@ def run_render(args) -> int:
         wrote.append(args.spectrum)
     active = f" ({args.handedness}-handed)" if getattr(args, "handedness", None) else ""
     active += " (absorbing)" if getattr(args, "absorbing", False) else ""
-    what = (f"{material.name}{active} {thickness:g} µm, tilt {tilt:g}°, azimuth {azimuth:g}°"
+    if _is_biaxial(material):
+        e = args.euler_deg or (0.0, 0.0, 0.0)
+        where = f"Euler ({e[0]:g}°, {e[1]:g}°, {e[2]:g}°)"
+    else:
+        where = f"tilt {tilt:g}°, azimuth {azimuth:g}°"
+    what = (f"{material.name}{active} {thickness:g} µm, {where}"
             + (f", wedge {wedge_angle(args):g}°" if args.mode == "wedge" else "")
             + (", analyser out" if args.analyzer_deg is None else ""))
     print(f"wrote {', '.join(wrote)}: {shape[0]}×{shape[1]} {args.mode}, {what}; "
@@ -424,7 +475,8 @@ def register(sub) -> None:
     s = r.add_argument_group("specimen")
     s.add_argument("--mineral", metavar="NAME",
                    help="a mineral of tsjax's data (quartz, calcite, ...; see "
-                        "tsjax.minerals()); default calcite")
+                        "tsjax.minerals(); biaxial ones, tsjax.biaxial_minerals(), take "
+                        "--euler-deg); default calcite")
     s.add_argument("--n-o", type=finite_float, metavar="N",
                    help="ordinary index, constant over the spectrum (with --n-e, instead "
                         "of --mineral)")
@@ -437,6 +489,10 @@ def register(sub) -> None:
                    help="give a coloured mineral its absorption (tsjax.data.absorption: "
                         "schorl), for its body colour and pleochroism; see "
                         "--analyzer-deg out")
+    s.add_argument("--euler-deg", type=finite_float, nargs=3, metavar=("PHI1", "PHI", "PHI2"),
+                   help="a biaxial mineral's indicatrix orientation: Bunge's z-x-z Euler "
+                        "angles (X, Y, Z the columns of Rz(PHI1) Rx(PHI) Rz(PHI2); PHI is Z's "
+                        "angle to the normal); default 0 0 0, a section normal to Z")
     s.add_argument("--thickness-um", type=nonnegative_float, metavar="D",
                    help="thickness in um (wedge: at its thin, left edge); default 30 "
                         "(wedge 0)")
