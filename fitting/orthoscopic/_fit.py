@@ -236,11 +236,9 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         if sign is not None:
             raise ValueError("sign: a biaxial material's slow direction is not its "
                              "optic axis' (give sign for uniaxial grains only)")
+        # (the whole range is searched, so that a section more birefringent than the
+        # mineral can tell a wrong material)
         biaxial_material, material = material, None
-        if thickness_um is not None:  # no section is more birefringent than n_γ − n_α
-            top = 1.2e3 * float(thickness_um) * float(
-                biaxial_material.birefringence(_REFERENCE_NM))
-            max_retardation_nm = min(max_retardation_nm, max(top, 100.0))
     if material is not None:
         msign = "+" if float(material.birefringence(_REFERENCE_NM)) > 0 else "-"
         if sign is not None and sign != msign:
