@@ -362,3 +362,28 @@ def test_fits_keep_a_material_absorption():
         for name in names:
             np.testing.assert_allclose(getattr(tab, name)(lam), getattr(material, name)(lam),
                                        rtol=1e-12)
+
+
+def test_a_thick_plate_that_absorbs_one_wave_far_more_stays_finite():
+    """The coupled propagator's growing and decaying exponentials are folded together, so
+    a thick biaxial plate whose waves absorb very differently neither overflows nor gives
+    inf · 0 (values and gradients), in float32 and float64; the light falls monotonically
+    with the thickness."""
+    biotite = tsjax.biaxial_mineral("biotite", absorbing=True)
+    r = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])  # X and Z in the section
+    for dtype in (jnp.float32, jnp.float64):
+        def f(d, dtype=dtype):
+            plate = tsjax.Plate(biotite, d, orientation=jnp.asarray(r, dtype))
+            scope = tsjax.Microscope(plate, analyzer_deg=None, polarizer_deg=30.0)
+            return tsjax.wave_transmittance(scope, jnp.asarray(480.0, dtype))
+        t = [float(f(jnp.asarray(d, dtype))) for d in (30.0, 3000.0, 30000.0)]
+        assert all(np.isfinite(t)) and t[0] > t[1] > t[2] >= 0.0
+        assert np.isfinite(jax.grad(f)(jnp.asarray(3000.0, dtype)))
+
+
+def test_active_and_absorbing_grains_are_not_mixed():
+    labels = jnp.zeros((2, 2), jnp.int32)
+    with pytest.raises(ValueError, match="grain_materials"):
+        tsjax.GrainSection(labels, 10.0, [0.0, 0.0], [0.0, 0.0],
+                           (tsjax.mineral("quartz", handedness="right"),
+                            tsjax.mineral("schorl", absorbing=True)), jnp.asarray([0, 1]))

@@ -300,3 +300,9 @@ def test_a_biaxial_grain_more_birefringent_than_the_mineral_is_not_believed():
     with pytest.raises(ValueError, match="sign"):
         fitting.fit_orthoscopic(colours, material="forsterite", sign="+",
                                 **CROSSED_AND_PLATE)
+    with pytest.raises(ValueError, match="analyzer_deg"):
+        fitting.fit_orthoscopic(colours, analyzer_deg=None, **CROSSED_AND_PLATE)
+    with pytest.raises(ValueError, match="thickness_um"):
+        fitting.fit_orthoscopic_map(np.ones((4, 8, 8, 3)) * 0.3,
+                                    polarizer_deg=[0.0, 22.5, 45.0, 67.5],
+                                    material="forsterite", thickness_um=-1.0)

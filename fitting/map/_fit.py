@@ -160,7 +160,9 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
         illum.append(k)
     illum = np.stack(illum)
     material = as_material(material, biaxial=True)
-    notes = []
+    if thickness_um is not None and not (math.isfinite(thickness_um) and thickness_um > 0):
+        raise ValueError(f"thickness_um must be positive, got {thickness_um}")
+    notes, given_thickness = [], thickness_um
     if isinstance(material, tsjax.BiaxialMaterial):
         # a biaxial section at normal incidence is a linear retarder: the retardation and
         # extinction maps are an unknown crystal's; there is no one axis to map
@@ -172,12 +174,13 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
                      "(extinction) maps are the sections'; the stack does not fix the "
                      "indicatrix orientation (three angles) nor a c-axis: no azimuth, tilt "
                      "or c_axis map")
+        if material.absorbing:
+            notes.append(f"{material.name}'s absorption is not modelled here: the sections "
+                         "are fitted as clear retarders")
         if thickness_um is not None:  # no section is more birefringent than n_γ − n_α
             top = 1.2e3 * thickness_um * float(material.birefringence(_REFERENCE_NM))
             max_retardation_nm = min(max_retardation_nm, top)
         material = thickness_um = None  # the thickness bounds the search, nothing else
-    if thickness_um is not None and not (math.isfinite(thickness_um) and thickness_um > 0):
-        raise ValueError(f"thickness_um must be positive, got {thickness_um}")
     if mask is None:
         mask = np.ones((h, w), bool)
     mask = np.asarray(mask)
@@ -340,7 +343,8 @@ def fit_orthoscopic_map(images, *, stage_deg=None, polarizer_deg=None, accessory
                                                               False).astype(bool),
         mask=fitted, gains=np.asarray(gains), background=np.asarray(cam.background),
         vignetting=float(cam.vignetting), pixel_um=float(pixel_um or 1.0),
-        _problem=problem, thickness_um=None if thickness_um is None else float(thickness_um),
+        _problem=problem, thickness_um=None if given_thickness is None
+        else float(thickness_um if thickness_um is not None else given_thickness),
         thickness_sigma_um=thickness_sigma, notes=tuple(notes))
 
 

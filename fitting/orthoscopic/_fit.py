@@ -232,7 +232,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     if biaxial:
         # a biaxial section at normal incidence is a linear retarder: its retardation,
         # slow direction and birefringence dispersion are fitted as an unknown crystal's;
-        # the material bounds the birefringence (below) but has no one axis to orient
+        # the material's birefringence is checked against the result (`_biaxial_report`)
         if sign is not None:
             raise ValueError("sign: a biaxial material's slow direction is not its "
                              "optic axis' (give sign for uniaxial grains only)")
@@ -247,8 +247,12 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     if thickness_um is not None and not (math.isfinite(thickness_um) and thickness_um > 0):
         raise ValueError(f"thickness_um must be positive, got {thickness_um}")
     for name, v in (("polarizer_deg", polarizer_deg), ("analyzer_deg", analyzer_deg)):
-        if not math.isfinite(float(v)):
-            raise ValueError(f"{name} must be finite, got {v}")
+        try:
+            finite = math.isfinite(float(v))
+        except (TypeError, ValueError):
+            finite = False
+        if not finite:
+            raise ValueError(f"{name} must be a finite angle in degrees, got {v!r}")
     if colour not in ("gains", "matrix"):
         raise ValueError(f"colour must be 'gains' or 'matrix', got {colour!r}")
     if n < 2:
@@ -399,6 +403,8 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         # a plain camera: orders that fit alike are the whites of high order
         high_order = True
         params["retardation_nm"] = lower
+        if "apparent_birefringence" in params:  # a lower bound too
+            params["apparent_birefringence"] = lower / (1e3 * float(thickness_um))
         notes.append("high order: the colours do not pin the order; retardation_nm is a "
                      "lower bound")
     elif ambiguous:
@@ -421,7 +427,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     success_reason = None
     if biaxial:
         success_reason = _biaxial_report(biaxial_material, params, sigma, thickness_um,
-                                         notes)
+                                         notes, high_order)
     elif sign is None:
         notes.append("optic sign unknown: no c-axis azimuth (give material or sign)")
     return FitResult(
@@ -435,7 +441,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
     )
 
 
-def _biaxial_report(material, params, sigma, thickness_um, notes):
+def _biaxial_report(material, params, sigma, thickness_um, notes, high_order=False):
     """What a biaxial grain's stack says of its section: with the thickness, the section's
     birefringence Γ/d against the material's n_γ − n_α, as ``birefringence_fraction`` (= sin
     θ₁ sin θ₂ to first order, θ the wave normal's angles to the two optic axes: 0 looking
@@ -447,6 +453,10 @@ def _biaxial_report(material, params, sigma, thickness_um, notes):
                  "angles): the section's birefringence leaves a curve of wave normals and "
                  "the extinction a turn about each, so give a conoscopic figure "
                  "(fit_conoscopic) for the orientation, 2V and the sign")
+    if material.absorbing:
+        notes.append(f"{material.name}'s absorption is not modelled here: the section is "
+                     "fitted as a clear retarder, its body colour left to the camera's "
+                     "gains")
     if thickness_um is None:
         return None
     top = float(material.birefringence(_REFERENCE_NM))
@@ -455,7 +465,7 @@ def _biaxial_report(material, params, sigma, thickness_um, notes):
     sigma["birefringence_fraction"] = sigma.get("apparent_birefringence", 0.0) / top
     excess = params["apparent_birefringence"] - top
     allowed = 3.0 * sigma.get("apparent_birefringence", 0.0) + 0.05 * top
-    if excess > allowed:
+    if excess > allowed and not high_order:  # (a high order's is a lower bound)
         return (f"the section's birefringence {params['apparent_birefringence']:.4f} exceeds "
                 f"{material.name}'s largest, n_γ − n_α = {top:.4f}: another mineral, a "
                 "thicker section or a wrong order")

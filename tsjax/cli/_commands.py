@@ -487,8 +487,8 @@ def register(sub) -> None:
                         "sections may (a thick basal plate shows a coloured centre)")
     s.add_argument("--absorbing", action="store_true",
                    help="give a coloured mineral its absorption (tsjax.data.absorption: "
-                        "schorl), for its body colour and pleochroism; see "
-                        "--analyzer-deg out")
+                        "schorl, biotite, hornblende, glaucophane), for its body colour and "
+                        "pleochroism; see --analyzer-deg out")
     s.add_argument("--euler-deg", type=finite_float, nargs=3, metavar=("PHI1", "PHI", "PHI2"),
                    help="a biaxial mineral's indicatrix orientation: Bunge's z-x-z Euler "
                         "angles (X, Y, Z the columns of Rz(PHI1) Rx(PHI) Rz(PHI2); PHI is Z's "

@@ -94,16 +94,24 @@ def as_complex(x):
     return jax.lax.complex(x, jnp.zeros_like(x))
 
 
-def _cos_sinc(z):
-    """``(cos √z, sin √z / √z)`` of complex ``z``: both entire in z, by their series near
-    z = 0 (where √z has no derivative), so that values and gradients stay finite at the
-    degeneracies of the propagator (its exceptional points)."""
+def _decayed_cos_sinc(z, decay_exponent):
+    """``(e^{−a} cos √z, e^{−a} sin √z / √z)`` of complex ``z`` and real ``a`` ≥ 0: both
+    entire in z, by their series near z = 0 (where √z has no derivative), so that values
+    and gradients stay finite at the degeneracies of the propagator (its exceptional
+    points); elsewhere the decay is folded into the exponentials ``e^{±i√z − a}``, whose
+    real exponents stay ≤ 0 in a passive crystal (|Im √z| ≤ a: neither eigenwave grows),
+    so that a thick plate that absorbs one wave far more than the other neither overflows
+    nor gives inf · 0."""
     small = jnp.abs(z) < 0.1
     r = jnp.sqrt(jnp.where(small, 1.0, z))
-    c_big, s_big = jnp.cos(r), jnp.sin(r) / r
+    a = as_complex(decay_exponent)
+    ir = jax.lax.complex(-jnp.imag(r), jnp.real(r))  # i√z
+    e_plus, e_minus = jnp.exp(ir - a), jnp.exp(-ir - a)
+    c_big, s_big = (e_plus + e_minus) / 2, (e_plus - e_minus) / (2 * ir)
     zs = jnp.where(small, z, 0.0)
-    c_small = 1 - zs / 2 * (1 - zs / 12 * (1 - zs / 30 * (1 - zs / 56)))
-    s_small = 1 - zs / 6 * (1 - zs / 20 * (1 - zs / 42 * (1 - zs / 72)))
+    decay = jnp.exp(-a)
+    c_small = decay * (1 - zs / 2 * (1 - zs / 12 * (1 - zs / 30 * (1 - zs / 56))))
+    s_small = decay * (1 - zs / 6 * (1 - zs / 20 * (1 - zs / 42 * (1 - zs / 72))))
     return jnp.where(small, c_small, c_big), jnp.where(small, s_small, s_big)
 
 
@@ -121,10 +129,10 @@ def propagator(dkz, loss, w):
     half = 0.5 * dkz
     n00 = jax.lax.complex(-half, 0.5 * (a00 - a11))
     n01 = jax.lax.complex(jnp.zeros_like(a01), a01)
-    c, s = _cos_sinc(as_complex(w * w) * (n00 * n00 + n01 * n01))
+    c, s = _decayed_cos_sinc(as_complex(w * w) * (n00 * n00 + n01 * n01),
+                             0.5 * w * (a00 + a11))
     iws = jax.lax.complex(jnp.zeros_like(w), w) * s
-    decay = jnp.exp(-0.5 * w * (a00 + a11))
-    pref = jax.lax.complex(decay * jnp.cos(w * half), decay * jnp.sin(w * half))
+    pref = jax.lax.complex(jnp.cos(w * half), jnp.sin(w * half))
     return pref * (c + iws * n00), pref * (c - iws * n00), pref * iws * n01
 
 

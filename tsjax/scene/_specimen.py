@@ -410,6 +410,12 @@ class GrainSection(Specimen):
                              "crystals, and a section that mixes them with biaxial grains "
                              "renders every grain by the biaxial physics; give its "
                              "uniaxial materials without rotatory_power")
+        if (any(getattr(m, "optically_active", False) for m in self.grain_materials)
+                and any(m.absorbing for m in self.grain_materials)):
+            raise ValueError("grain_materials: a section that mixes optically active grains "
+                             "with absorbing ones is not modelled (the active physics has no "
+                             "absorption); give the active ones without rotatory_power or "
+                             "the absorbing ones without kappa")
         if self.biaxial:
             r = self.orientation
             if r is None or r.shape != g + (3, 3):
