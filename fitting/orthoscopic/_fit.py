@@ -252,7 +252,7 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         except (TypeError, ValueError):
             finite = False
         if not finite:
-            raise ValueError(f"{name} must be a finite angle in degrees, got {v!r}")
+            raise ValueError(f"{name} must be finite (an angle in degrees), got {v!r}")
     if colour not in ("gains", "matrix"):
         raise ValueError(f"colour must be 'gains' or 'matrix', got {colour!r}")
     if n < 2:
