@@ -201,18 +201,27 @@ def test_a_wrong_nominal_thickness_is_fitted_away(stack, section):
         fitting.fit_orthoscopic_map(stack, **{**kw, "thickness_um": 60.0}, fit_thickness=True)
 
 
-def test_retardation_map_without_the_material(section):
-    """Material unknown, the gypsum plate in two images: retardation and slow direction."""
-    pol = [0.0, 22.5, 45.0, 67.5, 0.0, 22.5]
-    plate = [None] * 4 + ["gypsum"] * 2
+PLATE_STACK_POLARS = [0.0, 22.5, 45.0, 67.5, 0.0, 22.5]
+PLATE_STACK_PLATES = [None] * 4 + ["gypsum"] * 2
+
+
+def _plate_stack(section):
+    """Polars turned together, the gypsum plate in the last two: ``(polarizer_deg,
+    accessory, (N, H, W, 3) degraded Monte Carlo renders)``."""
     images = []
-    for i, (p, acc) in enumerate(zip(pol, plate, strict=True)):
+    for i, (p, acc) in enumerate(zip(PLATE_STACK_POLARS, PLATE_STACK_PLATES, strict=True)):
         scope = tsjax.Microscope(section, field_of_view_um=10.0 * SIZE, polarizer_deg=p,
                                  analyzer_deg=p + 90.0, accessory=acc)
         img = tsjax.render(scope, shape=(SIZE, SIZE), n_rays=SIZE * SIZE * 40 * 8,
                            key=jax.random.key(i))
         images.append(fitting.degrade(np.asarray(img.linear_rgb), seed=i, noise=0.01))
-    omap = fitting.fit_orthoscopic_map(np.stack(images), polarizer_deg=pol, accessory=plate)
+    return PLATE_STACK_POLARS, PLATE_STACK_PLATES, np.stack(images)
+
+
+def test_retardation_map_without_the_material(section):
+    """Material unknown, the gypsum plate in two images: retardation and slow direction."""
+    pol, plate, images = _plate_stack(section)
+    omap = fitting.fit_orthoscopic_map(images, polarizer_deg=pol, accessory=plate)
     assert omap.c_axis is None and omap.tilt_deg is None and omap.azimuth_deg is None
     truth = np.asarray(section.labels)
     q = tsjax.mineral("quartz")
@@ -238,16 +247,8 @@ def test_a_biaxial_phase_gives_retardation_and_extinction_maps():
     forsterite = tsjax.biaxial_mineral("forsterite")
     section = tsjax.voronoi_section(forsterite, 6, 10.0 * SIZE, jax.random.key(7),
                                     (SIZE, SIZE), 30.0)
-    pol = [0.0, 22.5, 45.0, 67.5, 0.0, 22.5]
-    plate = [None] * 4 + ["gypsum"] * 2
-    images = []
-    for i, (p, acc) in enumerate(zip(pol, plate, strict=True)):
-        scope = tsjax.Microscope(section, field_of_view_um=10.0 * SIZE, polarizer_deg=p,
-                                 analyzer_deg=p + 90.0, accessory=acc)
-        img = tsjax.render(scope, shape=(SIZE, SIZE), n_rays=SIZE * SIZE * 40 * 8,
-                           key=jax.random.key(i))
-        images.append(fitting.degrade(np.asarray(img.linear_rgb), seed=i, noise=0.01))
-    omap = fitting.fit_orthoscopic_map(np.stack(images), polarizer_deg=pol, accessory=plate,
+    pol, plate, images = _plate_stack(section)
+    omap = fitting.fit_orthoscopic_map(images, polarizer_deg=pol, accessory=plate,
                                        material="forsterite", thickness_um=30.0)
     assert omap.c_axis is None and omap.tilt_deg is None and omap.azimuth_deg is None
     assert any("biaxial" in n and "c-axis" in n for n in omap.notes)
@@ -270,7 +271,7 @@ def test_a_biaxial_phase_gives_retardation_and_extinction_maps():
         checked += 1
     assert checked >= 4
     with pytest.raises(ValueError, match="biaxial"):
-        fitting.fit_orthoscopic_map(np.stack(images), polarizer_deg=pol, accessory=plate,
+        fitting.fit_orthoscopic_map(images, polarizer_deg=pol, accessory=plate,
                                     material="forsterite", illumination=[(0.1, 0.0)] + [None] * 5)
 
 
