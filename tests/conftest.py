@@ -6,6 +6,7 @@ import os
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import jax  # noqa: E402
+import pytest  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_dtype_promotion", "strict")
@@ -36,3 +37,12 @@ def _rank(item):
 
 def pytest_collection_modifyitems(config, items):
     items.sort(key=_rank)  # stable: the rest keep their order
+
+
+@pytest.fixture
+def float32():
+    """One test in JAX's default precision (x64 off), as users run it: a float32 fit at
+    its documented tolerances, at float32's speed, with programs that the notebooks' and
+    the command line's processes share through the persistent compilation cache."""
+    with jax.enable_x64(False):
+        yield

@@ -44,6 +44,7 @@ def indicatrix(material, tilt_deg, azimuth_deg, plane_deg):
     return np.stack([x, np.cross(z, x), z], axis=1)
 
 
+@pytest.mark.usefixtures("float32")  # the default precision, as users fit
 @pytest.mark.parametrize("seed", [0])
 def test_biaxial_figure_gives_the_indicatrix_orientation_and_thickness(seed):
     # a muscovite acute-bisectrix figure, the bisectrix 8° off the normal, the optic plane

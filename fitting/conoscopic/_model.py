@@ -255,11 +255,13 @@ def path_table(values, data):
 
     def paths(thickness):
         scope = _scope(dict(values, thickness_um=thickness), data)
-        return tsjax.wave_paths(scope, data["lam"][None, :], kx[:, None], ky[:, None])
+        p = tsjax.wave_paths(scope, data["lam"][None, :], kx[:, None], ky[:, None])
+        return p.amplitude, p.phase
 
-    p1, p2 = paths(d), paths(2 * d)
-    return dict(table_amp=p1.amplitude, table_phase=p1.phase,
-                table_rate=(p2.phase - p1.phase) / d, table_thickness=d)
+    # the phases per µm as the forward derivative: the thickness enters the physics only
+    # where the waves cross the crystal, so the tangent costs a fraction of a second call
+    (amp, phase), (_, rate) = jax.jvp(paths, (d,), (jnp.ones_like(d),))
+    return dict(table_amp=amp, table_phase=phase, table_rate=rate, table_thickness=d)
 
 
 def _tabulated_colours(values, data):
