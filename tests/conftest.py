@@ -42,7 +42,6 @@ def pytest_collection_modifyitems(config, items):
 @pytest.fixture
 def float32():
     """One test in JAX's default precision (x64 off), as users run it: a float32 fit at
-    its documented tolerances, at float32's speed, with programs that the notebooks' and
-    the command line's processes share through the persistent compilation cache."""
+    its documented tolerances and at float32's speed (the biaxial fit test: 58 → 42 s)."""
     with jax.enable_x64(False):
         yield
