@@ -256,7 +256,12 @@ def path_table(values, data):
     def paths(thickness):
         scope = _scope(dict(values, thickness_um=thickness), data)
         p = tsjax.wave_paths(scope, data["lam"][None, :], kx[:, None], ky[:, None])
-        return p.amplitude, p.phase
+        # each descendant stored on its own: XLA on CPU computes a stored stack of them
+        # (..., M) in one loop over M, an element at a time (a biaxial crystal behind the
+        # gypsum plate, M = 4: 7 s an orientation where apart it is 0.08 s)
+        m = p.amplitude.shape[-1]
+        return ([p.amplitude[..., i] for i in range(m)],
+                [p.phase[..., i] for i in range(m)])
 
     # the phases per µm as the forward derivative: the thickness enters the physics only
     # where the waves cross the crystal, so the tangent costs a fraction of a second call
@@ -267,9 +272,11 @@ def path_table(values, data):
 def _tabulated_colours(values, data):
     """Each cell's linear RGB (M, 3) from `path_table`'s descendants at the thickness in
     ``values``: ``Σ_m Σ_k a_m a_k cos 2π(φ_m − φ_k)``, weighted over the wavelengths."""
-    phase = data["table_phase"] + (values["thickness_um"] - data["table_thickness"]) \
-        * data["table_rate"]
-    paths = tsjax.Paths(data["table_amp"], phase, jnp.zeros_like(phase[..., 0]))
+    shift = values["thickness_um"] - data["table_thickness"]
+    phase = jnp.stack([p + shift * r for p, r in zip(data["table_phase"], data["table_rate"],
+                                                      strict=True)], axis=-1)
+    amp = jnp.stack(data["table_amp"], axis=-1)
+    paths = tsjax.Paths(amp, phase, jnp.zeros_like(phase[..., 0]))
     return coherent_intensity(paths) @ data["rgb_weights"]
 
 
