@@ -363,8 +363,9 @@ def fit_orthoscopic(images, *, stage_deg, accessory=None, material=None, thickne
         first = _demote_on_bounds(fit(
             rich_spec, {**{n: np.repeat(v, k) for n, v in starts.items()}, **looks},
             np.repeat(basins, k) * k + np.tile(np.arange(k), len(gammas))), rich_spec)
-        cam = {n: first.values[0][n] for n in (*PRE_GAINS, *_LOOK_NAMES, "stray_light")
-               if n in first.values[0]}
+        # (a value that rounding put on its bound moved just inside: a start must be)
+        cam = {n: _inside(first.values[0][n], rich_spec[n])
+               for n in (*PRE_GAINS, *_LOOK_NAMES, "stray_light") if n in first.values[0]}
         rich = _merged(first, fit(rich_spec, {**starts, **cam}, basins))
         rich = _demote_on_bounds(_with_priors(fit, rich, rich_spec, data), rich_spec)
         if camera == "rich" or rich.costs[0] < _RICH_GAIN * best.costs[0]:
