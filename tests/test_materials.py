@@ -377,6 +377,42 @@ def test_bad_constant_indices_raise_naming_the_argument(kwargs, arg):
         tsjax.UniaxialMaterial(**kwargs)
 
 
+@pytest.mark.parametrize(
+    ("kwargs", "arg", "where"),
+    [
+        # a formula whose index falls below 1 at the blue end of the visible
+        (dict(n_o=lambda lam: 1.2 - 1e-3 * (780.0 - lam), n_e=1.5), "n_o", "380 nm"),
+        # a callable giving NaN beyond a pole inside the valid range
+        (dict(n_o=1.5, n_e=lambda lam: jnp.sqrt(1.0 + 1.2 * lam**2 / (lam**2 - 500.0**2)),
+              valid_range_nm=(400.0, 700.0)), "n_e", "400 nm"),
+        # an absorption law that turns negative in the red (past 713 nm)
+        (dict(n_o=1.6, n_e=1.5, kappa_o=lambda lam: 1e-3 - 3e-6 * (lam - 380.0),
+              kappa_e=0.0), "kappa_o", "730 nm"),
+        (dict(n_o=1.544, n_e=1.553, rotatory_power=lambda lam: jnp.inf * lam), "rotatory_power",
+         "380 nm"),
+    ],
+)
+def test_bad_index_laws_raise_naming_the_argument_and_wavelength(kwargs, arg, where):
+    """Laws (formulas, callables) are checked as constants are, over the visible part of
+    their valid range, and the error says where they fail."""
+    with pytest.raises(ValueError, match=f"{arg} must be finite.* at {where}"):
+        tsjax.UniaxialMaterial(**kwargs)
+
+
+def test_index_laws_are_checked_on_their_valid_range_and_not_when_traced():
+    # a pole outside the valid range is not the material's concern
+    pole = lambda lam: jnp.sqrt(1.0 + 1.2 * lam**2 / (lam**2 - 350.0**2))
+    m = tsjax.UniaxialMaterial(n_o=pole, n_e=1.6, valid_range_nm=(400.0, 1000.0))
+    assert np.isfinite(float(m.n_o(550.0)))
+    with pytest.raises(ValueError, match="kappa_beta"):
+        tsjax.BiaxialMaterial(1.5, 1.55, 1.6, kappa_alpha=0.0, kappa_gamma=0.0,
+                              kappa_beta=lambda lam: 5e-4 - 1e-6 * lam)
+    # built inside a jit, a law's values are traced: nothing to check, nothing raised
+    n = jax.jit(lambda a: tsjax.UniaxialMaterial(n_o=lambda lam: a + 0 * lam, n_e=1.6)
+                .n_o(550.0))(0.5)
+    assert float(n) == pytest.approx(0.5)
+
+
 def test_isotropic_material_checks_its_index():
     assert float(tsjax.IsotropicMaterial(1.54).n(550.0)) == pytest.approx(1.54)
     with pytest.raises(ValueError, match="n"):

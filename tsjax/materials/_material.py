@@ -23,9 +23,37 @@ def _as_dispersion(value) -> Dispersion | Callable:
     return Constant(value)
 
 
-def _check_index(name: str, value) -> None:
-    if isinstance(value, Constant):
-        check_finite(name, value.value, minimum=1.0)
+_VISIBLE_NM = (380.0, 780.0)  # where a law given as a formula is checked (∩ its valid range)
+
+
+def _check_law(name: str, law, valid_range_nm, minimum: float | None) -> None:
+    """A constant's value, or a formula's (a `tsjax.dispersion` law or any callable) at 9
+    wavelengths of the visible part of its valid range: finite and ``>= minimum``. A law
+    whose values are traced (a material built inside a jit), or whose valid range lies
+    outside the visible, is not checked."""
+    if law is None:
+        return
+    if isinstance(law, Constant):
+        check_finite(name, law.value, minimum=minimum)
+        return
+    lo, hi = max(valid_range_nm[0], _VISIBLE_NM[0]), min(valid_range_nm[1], _VISIBLE_NM[1])
+    if lo > hi:  # a formula for other light (renders extrapolate it, and warn)
+        return
+    lam = np.linspace(lo, hi, 9) if hi > lo else np.array([lo])
+    try:
+        values = np.asarray(law(jnp.asarray(lam)))
+    except (jax.errors.TracerArrayConversionError, jax.errors.ConcretizationTypeError):
+        return
+    bad = ~np.isfinite(values) | ((values < minimum) if minimum is not None else False)
+    if np.any(bad):
+        i = int(np.flatnonzero(np.broadcast_to(bad, lam.shape))[0])
+        need = "finite" if minimum is None else f"finite and >= {minimum}"
+        raise ValueError(f"{name} must be {need} over {lo:g}–{hi:g} nm, got "
+                         f"{float(np.broadcast_to(values, lam.shape)[i])} at {lam[i]:g} nm")
+
+
+def _check_index(name: str, value, valid_range_nm=(0.0, float("inf"))) -> None:
+    _check_law(name, value, valid_range_nm, minimum=1.0)
 
 
 def _as_kappa(value):
@@ -33,7 +61,7 @@ def _as_kappa(value):
 
 
 def _check_kappas(material, names) -> None:
-    """Constant absorption indices must be finite and >= 0; all or none given."""
+    """Absorption indices must be finite and >= 0 (`_check_law`); all or none given."""
     given = [getattr(material, n) is not None for n in names]
     if any(given) and not all(given):
         missing = [n for n, g in zip(names, given, strict=True) if not g]
@@ -41,9 +69,7 @@ def _check_kappas(material, names) -> None:
                          f"crystal ({', '.join(names)}; 0 for a direction that does not "
                          "absorb), or none")
     for n in names:
-        v = getattr(material, n)
-        if isinstance(v, Constant):
-            check_finite(n, v.value, minimum=0.0)
+        _check_law(n, getattr(material, n), material.valid_range_nm, minimum=0.0)
 
 
 def _kappas(material, names, wavelength_nm):
@@ -72,6 +98,11 @@ class UniaxialMaterial(eqx.Module):
         kappa_o, kappa_e: absorption indices for light vibrating across and along the
             optic axis (below); None (the default): a non-absorbing crystal. An
             absorbing crystal cannot also be optically active here.
+
+    Every index must be finite and ≥ 1, every absorption index finite and ≥ 0: a constant
+    where it is given, a formula or callable at 9 wavelengths of the visible part (380–780
+    nm) of ``valid_range_nm``, unless its values are traced (built inside a jit). A
+    ValueError names the argument and the first wavelength where it fails.
 
     Birefringence `n_e − n_o` is positive for optically positive crystals (quartz) and
     negative for optically negative ones (calcite).
@@ -108,14 +139,13 @@ class UniaxialMaterial(eqx.Module):
     kappa_e: Dispersion | Callable | None = eqx.field(default=None, converter=_as_kappa)
 
     def __check_init__(self):
-        _check_index("n_o", self.n_o)
-        _check_index("n_e", self.n_e)
+        _check_index("n_o", self.n_o, self.valid_range_nm)
+        _check_index("n_e", self.n_e, self.valid_range_nm)
         _check_kappas(self, ("kappa_o", "kappa_e"))
         if self.absorbing and self.optically_active:
             raise ValueError("kappa_o, kappa_e: an absorbing crystal cannot also be "
                              "optically active (rotatory_power) in tsjax")
-        if isinstance(self.rotatory_power, Constant):
-            check_finite("rotatory_power", self.rotatory_power.value)
+        _check_law("rotatory_power", self.rotatory_power, self.valid_range_nm, minimum=None)
         if not np.isfinite(self.rotatory_ratio):
             raise ValueError(f"rotatory_ratio must be finite, got {self.rotatory_ratio}")
 
@@ -196,9 +226,9 @@ class BiaxialMaterial(eqx.Module):
         n_alpha, n_beta, n_gamma: the principal indices for light vibrating along the
             indicatrix X, Y and Z axes, as floats (constant with λ), as `tsjax.dispersion`
             formulas, or as any callable of the wavelength in nm (as `UniaxialMaterial`
-            takes them). Constant indices must be ordered n_α ≤ n_β ≤ n_γ; formulas are
-            checked inside renders only for being physical (n ≥ 1), so keep their order
-            over the wavelengths used (where two dispersion curves cross, the
+            takes them, and checked as it checks them: finite and ≥ 1). Constant indices
+            must be ordered n_α ≤ n_β ≤ n_γ; formulas are not checked for their order, so
+            keep it over the wavelengths used (where two dispersion curves cross, the
             labels X, Y, Z of the axes would swap).
         name, source, valid_range_nm: as for `UniaxialMaterial`.
         kappa_alpha, kappa_beta, kappa_gamma: absorption indices for light vibrating
@@ -224,7 +254,7 @@ class BiaxialMaterial(eqx.Module):
 
     def __check_init__(self):
         for name in ("n_alpha", "n_beta", "n_gamma"):
-            _check_index(name, getattr(self, name))
+            _check_index(name, getattr(self, name), self.valid_range_nm)
         _check_kappas(self, ("kappa_alpha", "kappa_beta", "kappa_gamma"))
         a, b, g = (_concrete(getattr(self, n)) for n in ("n_alpha", "n_beta", "n_gamma"))
         if a is not None and b is not None and a > b:

@@ -503,14 +503,17 @@ def wave_paths(microscope: Microscope, wavelength_nm, kx=0.0, ky=0.0, x_um=None,
         (..., M) in cycles relative to descendant 0 and ``reference_phase`` (...,) that
         of descendant 0 from the entrance face. The amplitudes do not depend on the
         crystal's thickness; its phases grow in proportion to it (the accessory's do
-        not), so that one evaluation gives a plate's figure at every thickness. To keep
-        them (a table returned from a jit), return each descendant apart
-        (``[p.amplitude[..., i] for i in range(M)]``): XLA on CPU computes a returned
-        (..., M) stack in one loop over M, an element at a time, up to 400 × slower (a
-        biaxial crystal behind a plate); read inside the jit, the stack costs nothing. An
+        not), so that one evaluation gives a plate's figure at every thickness. An
         absorbing crystal's amplitudes decay with the thickness (`UniaxialMaterial`'s
         ``kappa_o``, ``kappa_e``). With the analyser out (``analyzer_deg`` None): a pair
         of `Paths`, behind analysers along x and along y, whose intensities add.
+
+    To return the amplitudes and phases from a jit (a table kept for later), return each
+    descendant apart (``[p.amplitude[..., i] for i in range(M)]``, and the same for the
+    phases): on CPU, a jit returning the (..., M) stack itself was measured 25–400 ×
+    slower (a biaxial crystal behind the gypsum plate, 2304 directions × 8 wavelengths:
+    1.5 s against 4 ms). Read inside the jit (`wave_transmittance`), the stack costs
+    little.
     """
     if not isinstance(microscope, Microscope):
         raise ValueError(f"microscope must be a Microscope, got {type(microscope).__name__}")
