@@ -4,6 +4,11 @@ promotion raises (so a wavelength axis cannot broadcast silently against a pixel
 import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# Every program goes into the persistent compilation cache, however quickly it compiled:
+# the suite's processes (two workers, the notebooks' kernels, the command line's
+# subprocesses) then compile each small eager operation once between them, not once each
+# (with a cold cache, tests/test_cli.py alone: 160 → 136 s). Subprocesses inherit it.
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 
 import jax  # noqa: E402
 import pytest  # noqa: E402
@@ -11,6 +16,8 @@ import pytest  # noqa: E402
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_numpy_dtype_promotion", "strict")
 jax.config.update("jax_numpy_rank_promotion", "raise")
+jax.config.update("jax_persistent_cache_min_compile_time_secs",  # were JAX imported before
+                  float(os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"]))
 
 
 # The scopes that take longest, longest first (seconds with a cold compilation cache on a

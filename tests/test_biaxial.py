@@ -515,7 +515,7 @@ def test_conoscopic_kernel_matches_the_general_solution():
     """The closed-form ray kernel against the general 2 × 2 mode matching, with and
     without a mounting's faces, float64 and float32."""
     from tsjax.optics._biaxial_oblique import biaxial_oblique_vectors
-    from tsjax.optics._biaxial_slab import biaxial_slab_vectors
+    from tsjax.optics._biaxial_slab import biaxial_slab_vectors as general
     from tsjax.scene._mounting import face_factors, standard_mounting
 
     rng = np.random.default_rng(11)
@@ -530,6 +530,8 @@ def test_conoscopic_kernel_matches_the_general_solution():
     lam = jnp.asarray(rng.uniform(400, 700, n_rays))
     n_in, n_out = jnp.full(n_rays, 1.5), jnp.full(n_rays, 1.52)
     fast = jax.jit(biaxial_oblique_vectors)
+    # the reference jitted too: run eagerly, its ~250 operations compiled one by one (20 s)
+    biaxial_slab_vectors = jax.jit(general, static_argnums=9)
     for dtype, tol in ((jnp.float64, 1e-12), (jnp.float32, 2e-5)):
         c = lambda v, dtype=dtype: jnp.asarray(v, dtype)
         args = [c(v) for v in idx] + [c(r), c(kx), c(ky), c(pol)]
