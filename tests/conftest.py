@@ -6,8 +6,9 @@ import os
 os.environ.setdefault("MPLBACKEND", "Agg")
 # Every program goes into the persistent compilation cache, however quickly it compiled:
 # the suite's processes (two workers, the notebooks' kernels, the command line's
-# subprocesses) then compile each small eager operation once between them, not once each
-# (with a cold cache, tests/test_cli.py alone: 160 → 136 s). Subprocesses inherit it.
+# subprocesses, which inherit the variable) then compile each small eager operation once
+# between them, and a warm run compiles none. Measured on 2 cores: the whole suite warm
+# 561 → 418 s, cold 1024 → 1001 s (tests/test_cli.py alone, cold: 160 → 136 s).
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 
 import jax  # noqa: E402
