@@ -223,9 +223,15 @@ def test_image_colours_and_png(tmp_path):
     assert rgb.shape == (3, 5, 3) and rgb.min() >= 0 and rgb.max() <= 1
     assert img.wavelengths_nm.shape == (40,) and img.bin_edges_nm.shape == (41,)
     path = img.save(tmp_path / "plate.png", scale=2)
-    import matplotlib.image
+    from PIL import Image
 
-    assert matplotlib.image.imread(path).shape[:2] == (6, 10)
+    png = np.asarray(Image.open(path))
+    assert png.shape == (6, 10, 3) and png.dtype == np.uint8
+    # each pixel twice over, every value within half a level of the sRGB image
+    np.testing.assert_array_equal(png[::2, ::2], png[1::2, 1::2])
+    assert np.max(np.abs(png[::2, ::2] / 255.0 - rgb)) <= 0.5 / 255 + 1e-6
+    with pytest.raises(ValueError, match="scale"):
+        img.save(tmp_path / "bad.png", scale=0)
 
 
 def test_bad_render_arguments():

@@ -13,7 +13,16 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-__all__ = ["as_float_array", "check_finite", "common_float_dtype"]
+__all__ = ["as_float_array", "check_finite", "common_float_dtype", "host_array"]
+
+
+def host_array(x, dtype=None) -> jax.Array:
+    """A concrete value (a number, a list, a NumPy or a concrete JAX array) as a JAX array
+    of ``dtype``, converted on the host (a copy) and put on the device: no XLA program is
+    compiled or looked up for it. ``jnp.asarray`` runs one per dtype and shape (a staging
+    copy, a conversion), which in a fresh process costs a lowering and a cache lookup
+    each: a command-line render made ~40 of them before the tracer ran."""
+    return jax.device_put(np.array(x, dtype=dtype))
 
 
 def as_float_array(x) -> jax.Array:
@@ -23,7 +32,9 @@ def as_float_array(x) -> jax.Array:
         return jnp.asarray(x)
     if isinstance(x, float):
         return jnp.asarray(x)  # weakly typed: it adopts the dtype of what it meets
-    return jnp.asarray(x, dtype=jnp.result_type(float))
+    if isinstance(x, jax.Array):  # an integer array, or traced
+        return jnp.asarray(x, dtype=jnp.result_type(float))
+    return host_array(x, jnp.result_type(float))  # numbers, lists, integer NumPy arrays
 
 
 def check_finite(name: str, value, minimum: float | None = None) -> None:

@@ -22,6 +22,7 @@ sources.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import NamedTuple
 
 from ..materials._dispersion import AbsorptionBands
@@ -57,17 +58,40 @@ def _edge(peak, centre=31000.0, width=4000.0):
     return (centre, width, peak)
 
 
-ABSORPTION = {
+class _Models(Mapping):
+    """``ABSORPTION``: a read-only mapping whose models are made on first use. Each law holds
+    JAX arrays checked as they are made (~0.2 s for the four at import, in a fresh process,
+    which a render of a clear mineral never needs)."""
+
+    def __init__(self, makers):
+        self._makers, self._made = makers, {}
+
+    def __getitem__(self, name) -> Absorption:
+        if name not in self._made:
+            self._made[name] = self._makers[name]()
+        return self._made[name]
+
+    def __iter__(self):
+        return iter(self._makers)
+
+    def __len__(self):
+        return len(self._makers)
+
+    def __repr__(self):
+        return f"ABSORPTION({', '.join(self._makers)})"
+
+
+ABSORPTION = _Models({
     # Fe-rich tourmaline: Fe²⁺ crystal-field (~13 500 cm⁻¹) and Fe²⁺–Fe³⁺ intervalence
     # (~18 000 cm⁻¹) bands, both polarised across c (E ⊥ c: the o wave).
-    "schorl": Absorption(
+    "schorl": lambda: Absorption(
         laws=(_bands((13500.0, 1800.0, 9.0e-3), (18000.0, 1800.0, 3.2e-3), _edge(2.2e-2)),
               _bands((13500.0, 1800.0, 1.5e-4), (18000.0, 1800.0, 1.5e-4), _edge(6.0e-3))),
         scheme="O dark blue-green, E pale yellow-brown (O > E)",
         source=f"{_BURNS}; scheme: DHZ, Nesse"),
     # biotite: Fe²⁺–Fe³⁺ (~13 800 cm⁻¹) and Fe²⁺–Ti⁴⁺ (~22 000 cm⁻¹) intervalence bands
     # polarised in the sheets (Y, Z), and the charge-transfer edge
-    "biotite": Absorption(
+    "biotite": lambda: Absorption(
         laws=(_bands((13800.0, 2000.0, 1.5e-4), (21000.0, 3000.0, 2.0e-4), _edge(3.0e-3)),
               _bands((13800.0, 2000.0, 2.4e-3), (21000.0, 3000.0, 6.0e-3), _edge(3.0e-2)),
               _bands((13800.0, 2000.0, 2.5e-3), (21000.0, 3000.0, 6.3e-3), _edge(3.2e-2))),
@@ -75,7 +99,7 @@ ABSORPTION = {
         source=f"{_BURNS}; scheme: DHZ, Nesse"),
     # green hornblende: Fe²⁺–Fe³⁺ intervalence (~14 000 cm⁻¹) and Fe²⁺ crystal-field
     # (~10 000 cm⁻¹) bands, strongest along Z, and the edge: a window in the green
-    "hornblende": Absorption(
+    "hornblende": lambda: Absorption(
         laws=(_bands((14000.0, 2500.0, 2.0e-4), (10000.0, 2000.0, 2.0e-4), _edge(4.0e-3)),
               _bands((14000.0, 2500.0, 2.4e-3), (10000.0, 2000.0, 2.0e-3), _edge(2.6e-2)),
               _bands((14000.0, 2500.0, 6.5e-3), (10000.0, 2000.0, 5.0e-3), _edge(6.5e-2))),
@@ -83,10 +107,10 @@ ABSORPTION = {
         source=f"{_BURNS}; scheme: DHZ, Nesse"),
     # glaucophane: Fe²⁺–Fe³⁺ intervalence bands, at higher energy along Y (violet) than
     # along Z (blue)
-    "glaucophane": Absorption(
+    "glaucophane": lambda: Absorption(
         laws=(_bands((17000.0, 2000.0, 5.0e-5), _edge(2.0e-3)),
               _bands((18000.0, 2000.0, 1.2e-3), _edge(2.5e-3)),
               _bands((16000.0, 2200.0, 1.3e-3), _edge(2.5e-3))),
         scheme="X colourless to pale yellow, Y lavender-violet, Z blue",
         source=f"{_BURNS}; scheme: DHZ, Nesse"),
-}
+})

@@ -11,11 +11,12 @@ from __future__ import annotations
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .._checks import as_float_array
 
 __all__ = ["Dispersion", "Constant", "Sellmeier", "InversePole", "Cauchy", "Drude",
-           "AbsorptionBands"]
+           "AbsorptionBands", "values_at"]
 
 
 
@@ -45,6 +46,23 @@ class Dispersion(eqx.Module):
 
     def __call__(self, wavelength_nm) -> jax.Array:
         raise NotImplementedError
+
+
+@eqx.filter_jit
+def _evaluated(law, wavelength_nm):
+    return law(wavelength_nm)
+
+
+def values_at(law, wavelength_nm) -> np.ndarray:
+    """A law's values at concrete wavelengths (nm), as a NumPy array, for the checks made
+    when a material or a microscope is built: a `Dispersion` through one compiled program
+    (per law type and shape), not op by op (a Sellmeier law is ~10 small operations, each
+    a lowering and a cache lookup in a fresh process); any other callable as it is.
+    Raises JAX's tracer errors when the law's coefficients are traced."""
+    lam = np.asarray(wavelength_nm, dtype=float)
+    if isinstance(law, Dispersion):
+        return np.asarray(_evaluated(law, jax.device_put(lam.astype(jnp.result_type(float)))))
+    return np.asarray(law(jnp.asarray(lam)))
 
 
 class Constant(Dispersion):

@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._checks import as_float_array, check_finite
-from ._dispersion import Constant, Dispersion
+from ._dispersion import Constant, Dispersion, values_at
 
 __all__ = ["UniaxialMaterial", "BiaxialMaterial", "IsotropicMaterial", "two_v_z_rad",
            "index_laws"]
@@ -41,7 +41,7 @@ def _check_law(name: str, law, valid_range_nm, minimum: float | None) -> None:
         return
     lam = np.linspace(lo, hi, 9) if hi > lo else np.array([lo])
     try:
-        values = np.asarray(law(jnp.asarray(lam)))
+        values = values_at(law, lam)
     except (jax.errors.TracerArrayConversionError, jax.errors.ConcretizationTypeError):
         return
     bad = ~np.isfinite(values) | ((values < minimum) if minimum is not None else False)

@@ -120,13 +120,19 @@ class Image(eqx.Module):
                         jnp.asarray(white, self.spectrum.dtype))
 
     def save(self, path, scale: int = 1):
-        """Write the sRGB image to a PNG file, each pixel ``scale`` × ``scale``."""
-        import matplotlib.image
+        """Write the sRGB image to an 8-bit RGB PNG file (each value rounded to the nearest
+        of the 256 levels), each pixel ``scale`` × ``scale``. Returns ``path``."""
+        from PIL import Image  # (Pillow, not matplotlib: 0.05 s to import, not 0.5 s)
 
+        if int(scale) != scale or scale < 1:
+            raise ValueError(f"scale must be a positive integer, got {scale!r}")
         rgb = np.asarray(self.srgb, dtype=np.float64)
+        if not np.all(np.isfinite(rgb)):
+            raise ValueError("the image holds non-finite values: nothing written")
+        u8 = np.round(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
         if scale > 1:
-            rgb = np.repeat(np.repeat(rgb, scale, axis=0), scale, axis=1)
-        matplotlib.image.imsave(path, rgb)
+            u8 = np.repeat(np.repeat(u8, int(scale), axis=0), int(scale), axis=1)
+        Image.fromarray(np.ascontiguousarray(u8)).save(path, format="PNG")
         return path
 
 

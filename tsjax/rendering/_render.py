@@ -17,6 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
+from .._checks import host_array
 from ..colour import _cie as _colour
 from ..materials._material import BiaxialMaterial, UniaxialMaterial
 from ..scene._microscope import Microscope
@@ -63,7 +64,13 @@ def _check_shape(shape) -> tuple[int, int]:
 
 
 def _cast(tree, dtype):
-    return jax.tree.map(lambda x: x.astype(dtype) if eqx.is_inexact_array(x) else x, tree)
+    """Every inexact array of ``tree`` as ``dtype``: concrete ones converted on the host
+    (`host_array`: no conversion program for each), traced ones by JAX."""
+    def cast(x):
+        if not eqx.is_inexact_array(x) or (x.dtype == dtype and not x.weak_type):
+            return x
+        return x.astype(dtype) if isinstance(x, jax.core.Tracer) else host_array(x, dtype)
+    return jax.tree.map(cast, tree)
 
 
 _HALVES = 2  # independent parts of each chunk (see _trace_batch)
@@ -292,10 +299,11 @@ def _render_core(plan: _Plan, microscope: Microscope, key, progress: bool = Fals
         start = b * per_batch
         n_valid = min(per_batch, plan.total - start)
         high, low = divmod(start, 2**32)
-        seeds = _batch_seeds(key, jnp.uint32(high))
-        offset = jnp.int32(sampler.batch_offset(start, h * w, plan.n_bins))
+        # (NumPy scalars: as arguments they make no conversion program of their own)
+        seeds = _batch_seeds(key, np.uint32(high))
+        offset = np.int32(sampler.batch_offset(start, h * w, plan.n_bins))
         state = trace(
-            state, scene, lines, seeds, jnp.uint32(low), offset, jnp.int32(n_valid), sampler, imap,
+            state, scene, lines, seeds, np.uint32(low), offset, np.int32(n_valid), sampler, imap,
             shape=plan.shape, n_bins=plan.n_bins, lo_nm=plan.lo_nm,
             bin_width_nm=plan.bin_width_nm, chunk=chunk,
             n_chunks=_pow2_ceil(math.ceil(n_valid / chunk)), dtype=plan.dtype,
@@ -457,9 +465,9 @@ def render(
     name = _colour.illuminant_name(illuminant)
     return Image(
         spectrum=spectrum,
-        wavelengths_nm=jnp.asarray(centres, plan.dtype),
-        bin_edges_nm=jnp.asarray(edges, plan.dtype),
-        weights=jnp.asarray(weights, plan.dtype),
+        wavelengths_nm=host_array(centres, plan.dtype),
+        bin_edges_nm=host_array(edges, plan.dtype),
+        weights=host_array(weights, plan.dtype),
         n_rays=plan.total,
         map_nbytes=plan.imap.nbytes(plan.n_cells, plan.chunk, plan.sampler.contiguous,
                                     plan.dtype),

@@ -12,7 +12,9 @@ from typing import NamedTuple
 
 import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 
+from .._checks import host_array
 from ._random import ray_uniforms
 
 __all__ = ["Sampler", "MonteCarlo", "Quadrature", "Rays"]
@@ -109,7 +111,7 @@ class MonteCarlo(Sampler):
             return None
         strata = n_pixels * n_bins
         base, extra = divmod(total, strata)
-        return base + (jnp.arange(strata) < extra).astype(jnp.int32)
+        return host_array(base + (np.arange(strata) < extra), np.int32)  # (no program)
 
     def generate(self, counter, pattern, seeds, shape, n_bins, lo_nm, bin_width_nm, dtype):
         h, w = shape
@@ -170,7 +172,7 @@ class Quadrature(Sampler):
         return total
 
     def counts(self, total, n_pixels, n_bins):
-        return jnp.full((n_pixels * n_bins,), self._per_stratum())
+        return host_array(np.full((n_pixels * n_bins,), self._per_stratum()), np.int32)
 
     def batch_offset(self, start, n_pixels, n_bins):
         return start

@@ -11,6 +11,7 @@ import numpy as np
 
 from .._checks import as_float_array, check_finite
 from ..colour._cie import SPECTRAL_RANGE_NM
+from ..materials._dispersion import values_at
 from ..materials._material import index_laws
 from ..optics._absorption import Coupled, attenuated, coupled_vectors
 from ..optics._biaxial_oblique import biaxial_oblique_vectors
@@ -185,8 +186,9 @@ class Microscope(eqx.Module):
             lam = np.linspace(*SPECTRAL_RANGE_NM, 81)
             layers = () if self.mounting is None else self.mounting.layers()
             n_min = min([float(self.n_in), float(self.n_out)] + [
-                float(np.min(f(lam))) for m in self.specimen.materials() for f in index_laws(m)
-            ] + [float(np.min(layer.n(lam))) for layer in layers])
+                float(np.min(values_at(f, lam))) for m in self.specimen.materials()
+                for f in index_laws(m)
+            ] + [float(np.min(values_at(layer.n, lam))) for layer in layers])
             if self.mode == "conoscopic":
                 name, k = "na", float(self.na)
             else:
