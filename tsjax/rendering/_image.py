@@ -129,7 +129,7 @@ class Image(eqx.Module):
         rgb = np.asarray(self.srgb, dtype=np.float64)
         if not np.all(np.isfinite(rgb)):
             raise ValueError("the image holds non-finite values: nothing written")
-        u8 = np.round(np.clip(rgb, 0.0, 1.0) * 255.0).astype(np.uint8)
+        u8 = np.round(rgb * 255.0).astype(np.uint8)  # (`srgb` is gamut-clipped to [0, 1])
         if scale > 1:
             u8 = np.repeat(np.repeat(u8, int(scale), axis=0), int(scale), axis=1)
         Image.fromarray(np.ascontiguousarray(u8)).save(path, format="PNG")
