@@ -10,6 +10,11 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # between them, and a warm run compiles none. Measured on 2 cores: the whole suite warm
 # 561 → 418 s, cold 1024 → 1001 s (tests/test_cli.py alone, cold: 160 → 136 s).
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+# The suite compiles thousands of programs and runs most of them a few times: XLA's
+# optimisation passes cost more than they save (JAX's own switch for that case, inherited by
+# the same subprocesses). The programs compute the same values up to rounding, so every
+# tolerance below is the dtype's. Measured on 2 cores, cold: ... (see README).
+os.environ.setdefault("JAX_DISABLE_MOST_OPTIMIZATIONS", "1")
 
 import jax  # noqa: E402
 import pytest  # noqa: E402

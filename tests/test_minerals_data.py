@@ -97,7 +97,9 @@ def test_isotropic_minerals_are_black_between_crossed_polars():
             plate = tsjax.Plate(tsjax.mineral(name), 30.0, 90.0, 45.0)
             img = tsjax.render(tsjax.Microscope(plate), shape=(1, 1), sampler="quadrature")
             y = float(np.asarray(img.xyz)[..., 1].max())
-            assert 0.0 <= y < 1e-6, (name, y)
+            # zero up to float32's rounding, of either sign (the crossed intensity is a sum
+            # of cosine terms: -3e-10 seen with XLA's optimisations off)
+            assert abs(y) < 1e-6, (name, y)
 
 
 @pytest.mark.parametrize("bad", ["unobtainium", "", "garnets", 3])

@@ -211,7 +211,9 @@ def test_float64_render_matches_float32():
     a = tsjax.render(scope, shape=(2, 2), sampler="quadrature")
     b = tsjax.render(scope, shape=(2, 2), sampler="quadrature", dtype=jnp.float64)
     assert b.spectrum.dtype == jnp.float64
-    np.testing.assert_allclose(a.spectrum, b.spectrum, atol=1e-5)
+    # float32's documented tolerance for a thin section (README, "Exact modes": the indices'
+    # own rounding, ~3e-5 relative in Δn; 1.1e-5 seen where XLA's optimisations are off)
+    np.testing.assert_allclose(a.spectrum, b.spectrum, atol=1e-4)
     c = tsjax.render(cast(scope, jnp.float32), shape=(2, 2), sampler="quadrature")
     np.testing.assert_allclose(c.spectrum, a.spectrum, atol=1e-6)
 

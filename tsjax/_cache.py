@@ -1,5 +1,6 @@
 """JAX's persistent compilation cache: where tsjax keeps it (one folder per kind of CPU),
-turning it on, and turning it on by default when tsjax is first used (`tsjax.__init__`).
+turning it on, and turning it on by default when tsjax is first used (`tsjax.__init__`);
+and the compiler options of the hot kernels (`kernel_options`).
 
 Only JAX's public configuration is used: ``jax.config`` for the settings and
 `jax.experimental.compilation_cache.compilation_cache.reset_cache` (JAX's documented
@@ -14,11 +15,36 @@ import platform
 
 import jax
 
-__all__ = ["enable_compilation_cache"]
+__all__ = ["enable_compilation_cache", "kernel_options"]
 
 _CACHE_ENV = "TSJAX_CACHE_DIR"
 _NO_CACHE_ENV = "TSJAX_NO_CACHE"
 _MIN_COMPILE_TIME_S = 0.5
+
+
+def kernel_options(wide_vectors: bool = True) -> dict | None:
+    """``compiler_options`` for a hot kernel: a program that runs for a long time each
+    call (the render's trace, a fit's Jacobian and start costs, the map's batches). None
+    off CPU.
+
+    - XLA's full optimisation (``xla_backend_optimization_level`` 3, its default, and
+      LLVM's expensive passes), whatever ``jax_disable_most_optimizations`` says: that
+      switch is for programs whose optimisation costs more than it saves (a test suite's
+      thousands of small ones), and a kernel unoptimised runs ~10 × slower (the render's
+      trace on 2 cores: 0.05 → 0.54 s a batch).
+    - ``wide_vectors``: LLVM prefers 512-bit vectors. XLA's default of 256 leaves half of
+      an AVX-512 unit idle, and the ray kernels are arithmetic-bound (1.4–1.6 × faster
+      here, benchmarks/; where the CPU has no AVX-512 the widest legal width is used).
+      ``TSJAX_NO_WIDE_VECTORS=1`` in the environment turns it off.
+
+    JAX takes compiler options only at the top level: a kernel inside a transformation
+    (grad, an outer jit) compiles with its caller's."""
+    if jax.default_backend() != "cpu":
+        return None
+    options = {"xla_backend_optimization_level": 3, "xla_llvm_disable_expensive_passes": False}
+    if wide_vectors and not os.environ.get("TSJAX_NO_WIDE_VECTORS"):
+        options["xla_cpu_prefer_vector_width"] = 512
+    return options
 
 
 def _machine_tag() -> str:

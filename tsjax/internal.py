@@ -33,6 +33,12 @@ The optics (loaded on first use):
 
 - `coherent_intensity(paths)`: ``|Σ_m a_m exp(2πi φ_m)|²`` of a `tsjax.Paths` (what
   `tsjax.wave_transmittance` takes of `tsjax.wave_paths`).
+
+Compilation (loaded on first use):
+
+- `kernel_options(wide_vectors=True)`: the ``compiler_options`` of a hot kernel (full
+  optimisation whatever ``jax_disable_most_optimizations`` says; 512-bit vectors on CPU),
+  for a downstream library's programs that run long, as tsjax's render trace does.
 """
 
 from typing import TYPE_CHECKING
@@ -59,6 +65,7 @@ from .cli._main import (
 )
 
 if TYPE_CHECKING:  # for type checkers and readers; loaded by __getattr__ at run time
+    from ._cache import kernel_options
     from .colour._cie import _xyz_to_rgb_matrix as xyz_to_rgb_matrix
     from .colour._cie import bin_edges, bin_weights
     from .optics._jones import coherent_intensity
@@ -69,6 +76,7 @@ _LAZY = {
     "bin_weights": ("tsjax.colour._cie", "bin_weights"),
     "xyz_to_rgb_matrix": ("tsjax.colour._cie", "_xyz_to_rgb_matrix"),
     "coherent_intensity": ("tsjax.optics._jones", "coherent_intensity"),
+    "kernel_options": ("tsjax._cache", "kernel_options"),
 }
 
 __all__ = [
@@ -94,6 +102,7 @@ __all__ = [
     "bin_weights",
     "xyz_to_rgb_matrix",
     "coherent_intensity",
+    "kernel_options",
 ]
 
 

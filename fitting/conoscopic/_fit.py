@@ -23,6 +23,7 @@ import numpy as np
 import optimistix as optx
 
 import tsjax
+from tsjax.internal import kernel_options
 
 from ..core import _quality
 from ..core._common import (
@@ -804,7 +805,7 @@ def _biaxial_starts(melatopes, na, n_ref, ret_grid, scale, two_v=None):
 
 @functools.cache
 def _table_program(static):
-    return jax.jit(Bound(_model_mod.path_table, static))
+    return jax.jit(Bound(_model_mod.path_table, static), compiler_options=kernel_options())
 
 
 def _tabulated(spec, starts, data, static):

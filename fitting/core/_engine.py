@@ -37,7 +37,6 @@ same shape reuse the compiled programs.
 from __future__ import annotations
 
 import functools
-import os
 from collections.abc import Callable
 from typing import NamedTuple
 
@@ -47,6 +46,7 @@ import numpy as np
 import optimistix as optx
 
 from tsjax import srgb_decode, srgb_encode
+from tsjax.internal import kernel_options
 
 from . import _quality
 from ._params import Param, fixed_values, from_unconstrained, structure, to_unconstrained
@@ -381,13 +381,12 @@ def _compiled(problem: Problem, names: tuple):
         derive = lambda z: problem.derive(from_unconstrained(spec, unravel(z), fixed), data)
         return derive(x), jax.jacfwd(derive)(x)
 
-    # The refinement's render kernels are arithmetic-bound: on CPU prefer 512-bit vectors
-    # (as tsjax.render does; 1.4–1.6 × where the CPU has AVX-512). Not for the vmapped
-    # start costs: with it, XLA's CPU backend (jax 0.10) returned wrong costs once the
-    # batch of starts reached ~64 (every start scored alike); tests/test_fit_conoscopic.py checks
-    # that batched and single costs agree.
-    cpu = jax.default_backend() == "cpu" and not os.environ.get("TSJAX_NO_WIDE_VECTORS")
-    options = {"xla_cpu_prefer_vector_width": 512} if cpu else None
+    # Hot kernels (`tsjax.internal.kernel_options`: full optimisation, and on CPU 512-bit
+    # vectors, as tsjax.render's trace; 1.4–1.6 × where the CPU has AVX-512). Not the wide
+    # vectors for the vmapped start costs: with them, XLA's CPU backend (jax 0.10)
+    # returned wrong costs once the batch of starts reached ~64 (every start scored
+    # alike); tests/test_fit_conoscopic.py checks that batched and single costs agree.
+    options = kernel_options()
     jac_fn = jax.jit(jacobian, compiler_options=options)
     lm_fn = jax.jit(levenberg_marquardt, static_argnames=("solver", "max_steps"),
                     compiler_options=options)
@@ -420,7 +419,7 @@ def _compiled(problem: Problem, names: tuple):
                     jac=jac, r=r, derived=values, djac=djac, fitted=fitted,
                     damping=damping)
 
-    return jax.jit(start_costs), refine
+    return jax.jit(start_costs, compiler_options=kernel_options(wide_vectors=False)), refine
 
 
 class Solved(NamedTuple):

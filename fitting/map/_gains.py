@@ -11,11 +11,14 @@ fits (`fitting.map._solve`) see the corrected stack and only the gains, unchange
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+from tsjax.internal import kernel_options
 
 from ._physics import _model, _Setup
 from ._solve import _bound_residual, _linearised
@@ -67,9 +70,13 @@ def _camera_terms(u, target, weight, r2, gains, vignetting, data, setup):
     return s, v
 
 
-# one program per stack setup (static) and sample shape
-_batched_camera_terms = jax.jit(
-    jax.vmap(_camera_terms, in_axes=(0, 0, 0, 0, None, None, None, None)), static_argnums=7)
+@functools.cache
+def _batched_camera_terms():
+    """`_camera_terms` over a sample of pixels, a hot kernel: one program per stack setup
+    (static) and sample shape (made on first use: the compiler options ask for the
+    backend)."""
+    return jax.jit(jax.vmap(_camera_terms, in_axes=(0, 0, 0, 0, None, None, None, None)),
+                   static_argnums=7, compiler_options=kernel_options(wide_vectors=False))
 
 
 def _solve_camera(setup, flat, vflat, r2, pick, data, tile, devices, n_sample, iterations,
@@ -98,7 +105,7 @@ def _solve_camera(setup, flat, vflat, r2, pick, data, tile, devices, n_sample, i
             keep = np.asarray(cost) <= 9.0 * np.median(cost)
             if keep.sum() >= 16 and not keep.all():
                 sample, u, t, w = sample[keep], u[keep], t[keep], w[keep]
-        s, v = _batched_camera_terms(jnp.asarray(u, dtype), jnp.asarray(t, dtype),
+        s, v = _batched_camera_terms()(jnp.asarray(u, dtype), jnp.asarray(t, dtype),
                                      jnp.asarray(w, dtype), jnp.asarray(r2[sample], dtype),
                                      g, jnp.asarray(cam.vignetting, dtype), data, setup)
         s = np.asarray(s, float).sum(0)[np.ix_(free, free)]

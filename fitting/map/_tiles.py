@@ -12,6 +12,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
+from tsjax.internal import kernel_options
+
 from ._physics import _Setup
 from ._solve import _fit_one
 
@@ -21,7 +23,7 @@ def _compiled(setup: _Setup, refine_alternative: bool):
     def batch(target, weight, extra, gains, data):
         return jax.vmap(_fit_one, in_axes=(0, 0, 0, None, None, None, None))(
             target, weight, extra, gains, data, setup, refine_alternative)
-    return jax.jit(batch)
+    return jax.jit(batch, compiler_options=kernel_options(wide_vectors=False))
 
 
 def _run_tiled(setup, target, weight, gains, data, tile, devices, progress=False,

@@ -17,6 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
+from .._cache import kernel_options
 from .._checks import host_array
 from ..colour import _cie as _colour
 from ..materials._material import BiaxialMaterial, UniaxialMaterial
@@ -130,13 +131,10 @@ _STATIC = ("shape", "n_bins", "lo_nm", "bin_width_nm", "chunk", "n_chunks", "dty
 
 @functools.cache
 def _compiled_trace(backend: str, nested: bool):
-    """`_trace_batch` jitted for ``backend``. On CPU, LLVM is asked to prefer 512-bit
-    vectors: XLA's default of 256 leaves half of an AVX-512 unit idle, and the ray kernels
-    are arithmetic-bound (1.4–1.6 × faster here, benchmarks/; where the CPU has no
-    AVX-512 the widest legal width is used). JAX takes compiler options only at the top
+    """`_trace_batch` jitted for ``backend``, a hot kernel (`tsjax._cache.kernel_options`:
+    full optimisation, 512-bit vectors on CPU). JAX takes compiler options only at the top
     level, so a render inside a transformation (grad, an outer jit) compiles without."""
-    cpu = backend == "cpu" and not nested
-    options = {"xla_cpu_prefer_vector_width": 512} if cpu else None
+    options = None if nested else kernel_options()
     return jax.jit(_trace_batch, static_argnames=_STATIC, compiler_options=options)
 
 
