@@ -12,8 +12,13 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 # The suite compiles thousands of programs and runs most of them a few times: XLA's
 # optimisation passes cost more than they save (JAX's own switch for that case, inherited by
-# the same subprocesses). The programs compute the same values up to rounding, so every
-# tolerance below is the dtype's. Measured on 2 cores, cold: ... (see README).
+# the same subprocesses). The hot kernels (the render's trace, the fits' Jacobians, starts
+# and solvers, the map's batches) compile fully optimised regardless
+# (`tsjax.internal.kernel_options`), so a fit runs as fast as users' do. The programs
+# compute the same values up to rounding; tolerances are the dtype's. Measured on 2 cores,
+# cold, on test_render, test_biaxial, test_plane_wave, test_absorption,
+# test_optical_activity and test_fit_orthoscopic: 267 and 266 s → 227 s (every program
+# unoptimised: 191 s, but a conoscopic fit then runs twice as long).
 os.environ.setdefault("JAX_DISABLE_MOST_OPTIMIZATIONS", "1")
 
 import jax  # noqa: E402
