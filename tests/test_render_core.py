@@ -194,3 +194,25 @@ def test_cache_enabled_on_import_in_a_fresh_process(tmp_path):
                        timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == str(tmp_path)
+
+
+def test_hot_kernels_ask_for_full_optimisation(monkeypatch):
+    """The suite runs with `jax_disable_most_optimizations` (conftest); the hot kernels ask
+    for XLA's full optimisation whatever it says, and on CPU for 512-bit vectors unless
+    ``TSJAX_NO_WIDE_VECTORS`` is set or the kernel declines them."""
+    from tsjax.internal import kernel_options
+
+    monkeypatch.delenv("TSJAX_NO_WIDE_VECTORS", raising=False)
+    full = kernel_options()
+    assert full["xla_backend_optimization_level"] == 3
+    assert full["xla_llvm_disable_expensive_passes"] is False
+    assert full["xla_cpu_prefer_vector_width"] == 512
+    assert "xla_cpu_prefer_vector_width" not in kernel_options(wide_vectors=False)
+    monkeypatch.setenv("TSJAX_NO_WIDE_VECTORS", "1")
+    assert "xla_cpu_prefer_vector_width" not in kernel_options()
+    # the options reach the render's trace, and XLA takes them
+    trace = _render._compiled_trace.__wrapped__(jax.default_backend(), False)
+    scope = tsjax.Microscope(tsjax.Plate(tsjax.mineral("quartz"), 30.0, 45.0, 10.0))
+    monkeypatch.setattr(_render, "_compiled_trace", lambda backend, nested: trace)
+    img = tsjax.render(scope, (2, 2), sampler="quadrature")
+    assert np.isfinite(np.asarray(img.spectrum)).all()
