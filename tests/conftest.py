@@ -18,7 +18,7 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 # compute the same values up to rounding; tolerances are the dtype's. Measured on 2 cores,
 # cold, on test_render, test_biaxial, test_plane_wave, test_absorption,
 # test_optical_activity and test_fit_orthoscopic: 267 and 266 s → 227 s (every program
-# unoptimised: 191 s, but a conoscopic fit then runs twice as long).
+# unoptimised: 191 s, but the fit tests then run up to twice as long: 15 → 31 s).
 os.environ.setdefault("JAX_DISABLE_MOST_OPTIMIZATIONS", "1")
 
 import jax  # noqa: E402
