@@ -377,9 +377,11 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             sc.append(g)
     starts = {"axis_sx": np.array(sx), "axis_sy": np.array(sy), scale: np.array(sc)}
     if biaxial:
+        tabulated_ = material is not None and not material.absorbing
         starts, basins = _biaxial_starts(melatopes, float(na), n_ref, ret_grid, scale,
                                          None if material is None else float(
-                                             material.acute_two_v_deg(589.3)))
+                                             material.acute_two_v_deg(589.3)),
+                                         _BIAXIAL_RET_STEP[tabulated_])
     cam = Camera(colour, bool(background), robust)
     derive = Bound(_derive, dstatic)
     # the coarse grid's cells are larger than an image program's blur: held there, freed
@@ -753,7 +755,12 @@ _TWO_V_STARTS = (15.0, 40.0, 65.0, 85.0)  # the acute 2V's starts, material unkn
 _BISECTRIX_CANDIDATES = ((0.0, 0.0),) + tuple(
     (rho * math.cos(math.radians(a)), rho * math.sin(math.radians(a)))
     for rho, first in ((0.35, 0), (0.65, 30)) for a in range(first, 360, 60))
-_BIAXIAL_RET_STEP = 2  # every other d·|Δn| of the uniaxial grid (8 % apart)
+# a biaxial figure's starts take every d·|Δn| of the uniaxial grid (4 % apart) where the
+# material is known (each orientation's thicknesses are tabulated: one evaluation of its
+# physics for them all; 8 % apart missed thick figures, an anhydrite of 118 µm fitted as
+# 36 µm, benchmarks/fitting.py --biaxial 12 --seed 200), every other one (8 %) where it
+# is not (each start its own render)
+_BIAXIAL_RET_STEP = {True: 1, False: 2}
 
 
 def sign_told_by_two_v(two_v_deg: float, sigma_deg: float) -> bool:
@@ -763,13 +770,13 @@ def sign_told_by_two_v(two_v_deg: float, sigma_deg: float) -> bool:
     return 90.0 - two_v_deg >= 2.0 * sigma_deg + _SIGN_2V_MARGIN_DEG
 
 
-def _biaxial_starts(melatopes, na, n_ref, ret_grid, scale, two_v=None):
+def _biaxial_starts(melatopes, na, n_ref, ret_grid, scale, two_v=None, step=2):
     """The global stage's starts for a biaxial figure: each melatope candidate taken as
     the acute bisectrix and as an optic axis, × the optic plane's trace, × the acute 2V
     (``two_v`` when the material gives it), × the retardation scale; the basins are
-    (candidate, hypothesis, plane, 2V, ±16 % in d·|Δn|)."""
-    ret = np.asarray(ret_grid)[::_BIAXIAL_RET_STEP] if np.size(ret_grid) > 1 else \
-        np.asarray(ret_grid)
+    (candidate, hypothesis, plane, 2V, two neighbouring d·|Δn|); ``step``: every how many
+    values of ``ret_grid`` are taken."""
+    ret = np.asarray(ret_grid)[::step] if np.size(ret_grid) > 1 else np.asarray(ret_grid)
     vs = (two_v,) if two_v is not None else _TWO_V_STARTS
     cols = {k: [] for k in (*_model_mod._ORIENT, scale, "two_v_deg")}
     basins = []
