@@ -208,10 +208,10 @@ def test_hot_kernels_ask_for_full_optimisation(monkeypatch):
     assert full["xla_llvm_disable_expensive_passes"] is False
     assert full["xla_cpu_prefer_vector_width"] == 512
     assert "xla_cpu_prefer_vector_width" not in kernel_options(wide_vectors=False)
+    # the render's trace is compiled with the full options, and XLA takes them
+    trace = _render._compiled_trace.__wrapped__(jax.default_backend(), False)
     monkeypatch.setenv("TSJAX_NO_WIDE_VECTORS", "1")
     assert "xla_cpu_prefer_vector_width" not in kernel_options()
-    # the options reach the render's trace, and XLA takes them
-    trace = _render._compiled_trace.__wrapped__(jax.default_backend(), False)
     scope = tsjax.Microscope(tsjax.Plate(tsjax.mineral("quartz"), 30.0, 45.0, 10.0))
     monkeypatch.setattr(_render, "_compiled_trace", lambda backend, nested: trace)
     img = tsjax.render(scope, (2, 2), sampler="quadrature")

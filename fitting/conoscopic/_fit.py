@@ -377,11 +377,12 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
             sc.append(g)
     starts = {"axis_sx": np.array(sx), "axis_sy": np.array(sy), scale: np.array(sc)}
     if biaxial:
-        tabulated_ = material is not None and not material.absorbing
+        # a known, clear crystal's thicknesses are tabulated per orientation (below)
+        thicknesses_tabulated = material is not None and not material.absorbing
         starts, basins = _biaxial_starts(melatopes, float(na), n_ref, ret_grid, scale,
                                          None if material is None else float(
                                              material.acute_two_v_deg(589.3)),
-                                         _BIAXIAL_RET_STEP[tabulated_])
+                                         _BIAXIAL_RET_STEP[thicknesses_tabulated])
     cam = Camera(colour, bool(background), robust)
     derive = Bound(_derive, dstatic)
     # the coarse grid's cells are larger than an image program's blur: held there, freed
@@ -421,8 +422,7 @@ def fit_conoscopic(image, *, material=None, thickness_um=None, na=0.85, polarize
         data_pre["brightness"] = pre_target.sum(axis=-1)
         offsets = (np.arange(0.0, p_period, 22.5) if polarizer_deg is None else [0.0])
         static_pre += (("chroma", True),)
-        if (material is not None and not material.absorbing
-                and np.size(starts["thickness_um"]) > 1):
+        if thicknesses_tabulated and np.size(starts["thickness_um"]) > 1:
             # each crystal orientation's physics once, for its whole grid of thicknesses
             # (an absorbing crystal's amplitudes decay with it: not tabulated)
             data_pre = _tabulated(coarse_spec, starts, data_pre, static_pre)
