@@ -20,6 +20,13 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 # test_optical_activity and test_fit_orthoscopic: 267 and 266 s → 227 s (every program
 # unoptimised: 191 s, but the fit tests then run up to twice as long: 15 → 31 s).
 os.environ.setdefault("JAX_DISABLE_MOST_OPTIMIZATIONS", "1")
+# XLA's classic fusion emitters for every program that does not choose (the render's trace
+# asks for the new ones: `tsjax.internal.kernel_options`). The new MLIR emitters cost
+# compilation time that the suite's few runs of each program never earn back. Measured on 2
+# cores, cold, on the six modules above: 227 → 149 s.
+if "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
+                               + " --xla_cpu_use_fusion_emitters=false").strip()
 
 import jax  # noqa: E402
 import pytest  # noqa: E402

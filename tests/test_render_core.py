@@ -199,7 +199,8 @@ def test_cache_enabled_on_import_in_a_fresh_process(tmp_path):
 def test_hot_kernels_ask_for_full_optimisation(monkeypatch):
     """The suite runs with `jax_disable_most_optimizations` (conftest); the hot kernels ask
     for XLA's full optimisation whatever it says, and on CPU for 512-bit vectors unless
-    ``TSJAX_NO_WIDE_VECTORS`` is set or the kernel declines them."""
+    ``TSJAX_NO_WIDE_VECTORS`` is set or the kernel declines them; XLA's classic fusion
+    emitters unless the kernel asks for the new ones (the render's trace does)."""
     from tsjax.internal import kernel_options
 
     monkeypatch.delenv("TSJAX_NO_WIDE_VECTORS", raising=False)
@@ -207,9 +208,16 @@ def test_hot_kernels_ask_for_full_optimisation(monkeypatch):
     assert full["xla_backend_optimization_level"] == 3
     assert full["xla_llvm_disable_expensive_passes"] is False
     assert full["xla_cpu_prefer_vector_width"] == 512
+    assert full["xla_cpu_use_fusion_emitters"] is False
+    assert kernel_options(fusion_emitters=True)["xla_cpu_use_fusion_emitters"] is True
     assert "xla_cpu_prefer_vector_width" not in kernel_options(wide_vectors=False)
-    # the render's trace is compiled with the full options, and XLA takes them
+    # the render's trace is compiled with the full options and the new emitters, and XLA
+    # takes them
+    asked = []
+    monkeypatch.setattr(_render, "kernel_options",
+                        lambda **kw: asked.append(kw) or kernel_options(**kw))
     trace = _render._compiled_trace.__wrapped__(jax.default_backend(), False)
+    assert asked == [dict(fusion_emitters=True)]
     monkeypatch.setenv("TSJAX_NO_WIDE_VECTORS", "1")
     assert "xla_cpu_prefer_vector_width" not in kernel_options()
     scope = tsjax.Microscope(tsjax.Plate(tsjax.mineral("quartz"), 30.0, 45.0, 10.0))

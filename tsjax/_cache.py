@@ -22,7 +22,7 @@ _NO_CACHE_ENV = "TSJAX_NO_CACHE"
 _MIN_COMPILE_TIME_S = 0.5
 
 
-def kernel_options(wide_vectors: bool = True) -> dict | None:
+def kernel_options(wide_vectors: bool = True, fusion_emitters: bool = False) -> dict | None:
     """``compiler_options`` for a hot kernel: a program that runs for a long time each
     call (the render's trace, a fit's Jacobian and start costs, the map's batches). None
     off CPU.
@@ -36,12 +36,22 @@ def kernel_options(wide_vectors: bool = True) -> dict | None:
       an AVX-512 unit idle, and the ray kernels are arithmetic-bound (1.4–1.6 × faster
       here, benchmarks/; where the CPU has no AVX-512 the widest legal width is used).
       ``TSJAX_NO_WIDE_VECTORS=1`` in the environment turns it off.
+    - ``fusion_emitters``: XLA's CPU backend emits its fusions through its newer MLIR
+      emitters (``xla_cpu_use_fusion_emitters``, XLA's default in jax 0.10) or, when
+      False, through its classic loop emitters. Measured on 2 cores (jax 0.10.2): the
+      render's trace runs 4 × faster with the new ones (a 128² conoscopic batch of 2.6 M
+      rays 0.05 against 0.21 s, orthoscopic 256² 0.20 against 0.82 s; compiled in the
+      same time), so it asks for them; the fits' programs (a conoscopic fit's Jacobians,
+      the map's batch and camera terms) compile ~⅓ faster with the classic ones and run
+      as fast (a calcite figure's fit, compilation included, 29 → 21 s, then 3.0 s
+      either way; three map tests cold 111 → 88 s, warm 51 → 47 s).
 
     JAX takes compiler options only at the top level: a kernel inside a transformation
     (grad, an outer jit) compiles with its caller's."""
     if jax.default_backend() != "cpu":
         return None
-    options = {"xla_backend_optimization_level": 3, "xla_llvm_disable_expensive_passes": False}
+    options = {"xla_backend_optimization_level": 3, "xla_llvm_disable_expensive_passes": False,
+               "xla_cpu_use_fusion_emitters": fusion_emitters}
     if wide_vectors and not os.environ.get("TSJAX_NO_WIDE_VECTORS"):
         options["xla_cpu_prefer_vector_width"] = 512
     return options

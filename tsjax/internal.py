@@ -36,9 +36,11 @@ The optics (loaded on first use):
 
 Compilation (loaded on first use):
 
-- `kernel_options(wide_vectors=True)`: the ``compiler_options`` of a hot kernel (full
-  optimisation whatever ``jax_disable_most_optimizations`` says; 512-bit vectors on CPU),
-  for a downstream library's programs that run long, as tsjax's render trace does.
+- `kernel_options(wide_vectors=True, fusion_emitters=False)`: the ``compiler_options`` of a
+  hot kernel (full optimisation whatever ``jax_disable_most_optimizations`` says; 512-bit
+  vectors on CPU; XLA's new fusion emitters or its classic ones, whichever the kernel runs
+  faster with), for a downstream library's programs that run long, as tsjax's render
+  trace does.
 """
 
 from typing import TYPE_CHECKING

@@ -132,9 +132,10 @@ _STATIC = ("shape", "n_bins", "lo_nm", "bin_width_nm", "chunk", "n_chunks", "dty
 @functools.cache
 def _compiled_trace(backend: str, nested: bool):
     """`_trace_batch` jitted for ``backend``, a hot kernel (`tsjax._cache.kernel_options`:
-    full optimisation, 512-bit vectors on CPU). JAX takes compiler options only at the top
-    level, so a render inside a transformation (grad, an outer jit) compiles without."""
-    options = None if nested else kernel_options()
+    full optimisation, 512-bit vectors and XLA's new fusion emitters on CPU). JAX takes
+    compiler options only at the top level, so a render inside a transformation (grad, an
+    outer jit) compiles without."""
+    options = None if nested else kernel_options(fusion_emitters=True)
     return jax.jit(_trace_batch, static_argnames=_STATIC, compiler_options=options)
 
 
