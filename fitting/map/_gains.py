@@ -20,8 +20,8 @@ import numpy as np
 
 from tsjax.internal import kernel_options
 
-from ._physics import _model, _Setup
-from ._solve import _bound_residual, _linearised
+from ._physics import _model, _residual_of, _Setup
+from ._solve import _at_steps, _differences
 from ._tiles import _run_tiled
 
 _VIGNETTING_BOUNDS = (-0.9, 3.0)
@@ -54,10 +54,13 @@ def _camera_terms(u, target, weight, r2, gains, vignetting, data, setup):
     """One pixel's share of the Gauss–Newton step on the camera (gains, background,
     vignetting: 7 values), its own parameters eliminated (Schur complement): ``(S (7, 7),
     v (7,))``, the step being −(ΣS)⁻¹ Σv. ``target`` and ``weight`` are corrected."""
-    ju, r = _linearised(_bound_residual(target, weight, gains, data, setup), u)
+    # the model at u and at u ± h (one vmapped copy of the physics): the residual's
+    # central differences in u (as `_linearised`), and the model colours at u
+    ms = _at_steps(lambda p: _model(p, data, setup), u)                 # (5, N, 3)
+    ju, r = _differences(jax.vmap(lambda m: _residual_of(m, target, weight, gains))(ms))
+    m = ms[4]
     f = 1.0 + vignetting * r2
     sw = jnp.sqrt(weight)[:, None]                      # √w' = √w · f
-    m = _model(u, data, setup)                          # (N, 3)
     eye = jnp.eye(3, dtype=m.dtype)[None]
     jg = ((m * sw)[:, :, None] * eye).reshape(-1, 3)    # ∂r/∂gains
     jb = jnp.broadcast_to((sw / f)[:, :, None] * eye, m.shape + (3,)).reshape(-1, 3)

@@ -92,9 +92,13 @@ def _model(u, data, setup: _Setup):
     return 0.5 * (x + jnp.sqrt(x * x + _CLIP**2))
 
 
+def _residual_of(model, target, weight, gains):
+    """The residual (N·3,) of the model colours ``model`` (N, 3) through ``gains``."""
+    return ((model * gains[None, :] - target) * jnp.sqrt(weight)[:, None]).reshape(-1)
+
+
 def _residual(u, target, weight, gains, data, setup):
-    r = (_model(u, data, setup) * gains[None, :] - target) * jnp.sqrt(weight)[:, None]
-    return r.reshape(-1)
+    return _residual_of(_model(u, data, setup), target, weight, gains)
 
 def _curve(data, setup, max_retardation_nm):
     """The crystal's colour at 45° to crossed polars (no plate, normal incidence) over a

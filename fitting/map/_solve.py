@@ -53,8 +53,17 @@ def _linearised(res, u):
     the residual there. Through the oblique Fresnel solution jacfwd costs 11 evaluations
     of the model, central differences 4 (O(h²) ≈ 1e-6 relative; the residual is exact, so
     the optimum is not moved, only the path to it)."""
+    return _differences(_at_steps(res, u))
+
+
+def _at_steps(fn, u):
+    """``fn`` (vmapped) at u + h e₁, u + h e₂, u − h e₁, u − h e₂ and u (h = `_FD_STEP`)."""
     e = _FD_STEP * jnp.eye(2, dtype=u.dtype)
-    rs = jax.vmap(res)(jnp.concatenate([u[None] + e, u[None] - e, u[None]]))
+    return jax.vmap(fn)(jnp.concatenate([u[None] + e, u[None] - e, u[None]]))
+
+
+def _differences(rs):
+    """``(J (M, 2), r (M,))`` from the residuals (5, M) of `_at_steps`."""
     return ((rs[:2] - rs[2:4]) / (2 * _FD_STEP)).T, rs[4]
 
 
@@ -149,9 +158,12 @@ def _fit_one(target, weight, extra, gains, data, setup: _Setup, refine_alternati
             x = 0.5 * (x + jnp.sqrt(x * x + _CLIP**2))
             return jnp.sum(weight[sel][:, None] * (x * gains[None, :] - target[sel]) ** 2)
 
-        order_costs = jnp.stack([
-            normal_cost(_params_of(values[o], phi0 + j * jnp.pi / 2, jnp.asarray(1.0), setup))
-            for o in orders for j in range(setup.n_az)]).reshape(setup.n_orders, setup.n_az)
+        # one vmapped copy of the physics for every (order, azimuth) pair, not one each:
+        # the batch's program compiles and traces in less time
+        pairs = jnp.stack([
+            _params_of(values[o], phi0 + j * jnp.pi / 2, jnp.asarray(1.0), setup)
+            for o in orders for j in range(setup.n_az)])
+        order_costs = jax.vmap(normal_cost)(pairs).reshape(setup.n_orders, setup.n_az)
         best_order = orders[jnp.argmin(jnp.min(order_costs, axis=1))]
     else:
         best_order = orders[0]
