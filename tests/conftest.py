@@ -23,7 +23,8 @@ os.environ.setdefault("JAX_DISABLE_MOST_OPTIMIZATIONS", "1")
 # XLA's classic fusion emitters for every program that does not choose (the render's trace
 # asks for the new ones: `tsjax.internal.kernel_options`). The new MLIR emitters cost
 # compilation time that the suite's few runs of each program never earn back. Measured on 2
-# cores, cold, on the six modules above: 227 → 149 s.
+# cores, cold, on the six modules above: 227 → 161 s (every program classic, the trace too:
+# 149 s); the whole suite 860–962 s → 730 s.
 if "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
     os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
                                + " --xla_cpu_use_fusion_emitters=false").strip()
