@@ -43,8 +43,11 @@ def kernel_options(wide_vectors: bool = True, fusion_emitters: bool = False) -> 
       rays 0.05 against 0.21 s, orthoscopic 256² 0.20 against 0.82 s; compiled in the
       same time), so it asks for them; the fits' programs (a conoscopic fit's Jacobians,
       the map's batch and camera terms) compile ~⅓ faster with the classic ones and run
-      as fast (a calcite figure's fit, compilation included, 29 → 21 s, then 3.0 s
-      either way; three map tests cold 111 → 88 s, warm 51 → 47 s).
+      as fast: a calcite figure's fit with the test suite's switches, compilation
+      included, 29 → 21 s, then 3.0 s either way; three map tests cold 111 → 88 s, warm
+      51 → 47 s; without the suite's switches (``benchmarks/fitting.py --conoscopic 20``,
+      an empty cache) the first fit 27.0 → 25.1 s, then 2.1–2.2 s a fit either way, with
+      the same errors.
 
     JAX takes compiler options only at the top level: a kernel inside a transformation
     (grad, an outer jit) compiles with its caller's."""
