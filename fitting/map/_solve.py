@@ -92,7 +92,10 @@ def _gauss_newton(u, target, weight, gains, data, setup, steps):
     if steps == 0:
         jac, r = lin(u)
         return u, jnp.sum(r * r), jac.T @ jac
-    init = (u, jnp.asarray(1e-3, u.dtype), jnp.asarray(0.0, u.dtype), jnp.zeros((2, 2), u.dtype))
+    # the carry's scalars derived from u: under the map's vmap they are batched from the
+    # start, so vmap's rule for the scan batches its body once, not twice (to find them)
+    zero = 0.0 * u[0]
+    init = (u, zero + 1e-3, zero, jnp.zeros((2, 2), u.dtype) + zero)
     (u, _, cost, ata), _ = jax.lax.scan(step, init, None, length=steps)
     return u, cost, ata
 
