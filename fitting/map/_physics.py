@@ -100,6 +100,7 @@ def _residual_of(model, target, weight, gains):
 def _residual(u, target, weight, gains, data, setup):
     return _residual_of(_model(u, data, setup), target, weight, gains)
 
+
 def _curve(data, setup, max_retardation_nm):
     """The crystal's colour at 45° to crossed polars (no plate, normal incidence) over a
     grid of tilts (material and thickness known) or retardations: ``(values, (G, 3),
