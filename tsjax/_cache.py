@@ -45,9 +45,9 @@ def kernel_options(wide_vectors: bool = True, fusion_emitters: bool = False) -> 
       the map's batch and camera terms) compile ~⅓ faster with the classic ones and run
       as fast: a calcite figure's fit with the test suite's switches, compilation
       included, 29 → 21 s, then 3.0 s either way; three map tests cold 111 → 88 s, warm
-      51 → 47 s; without the suite's switches (``benchmarks/fitting.py --conoscopic 20``,
-      an empty cache) the first fit 27.0 → 25.1 s, then 2.1–2.2 s a fit either way, with
-      the same errors.
+      51 → 47 s; without the suite's switches (the fits' benchmark under ``benchmarks/``,
+      ``--conoscopic 20``, an empty cache) the first fit 27.0 → 25.1 s, then 2.1–2.2 s a
+      fit either way, with the same errors.
 
     JAX takes compiler options only at the top level: a kernel inside a transformation
     (grad, an outer jit) compiles with its caller's."""
